@@ -1,1 +1,62 @@
+//! # cascade-ahrs
+//!
+//! Roll, pitch, heading and gyro-bias estimation from a 3-axis gyroscope, a
+//! 3-axis accelerometer and GNSS velocity, by the cascade of three Kalman
+//! filters of Mirsadraei & Nasrollahi (see `docs/` and the specification
+//! `ALGORITHM.md`, whose equation numbers the code cites):
+//!
+//! 1. [`tilt`]: adaptive KF on the down vector in the sensor frame, with an
+//!    external-acceleration model and an innovation-based adaptive noise;
+//! 2. [`gyro_bias`]: KF on the gyro bias from windowed gyro integration
+//!    checked against the accelerometer;
+//! 3. [`heading`]: gyro integration corrected by the GNSS course.
+//!
+//! ## Conventions
+//!
+//! NED navigation frame, FRD sensor frame, `C = Rz(ψ) Ry(θ) Rx(φ)` maps sensor
+//! vectors to NED, Hamilton quaternions `[w, x, y, z]` for the same rotation.
+//! Inputs in SI units: rad/s, m/s² **specific force** (a level unit at rest
+//! reads `[0, 0, −g]`), m/s; time in seconds. See `docs/conventions.md`.
+//!
+//! ## Example
+//!
+//! ```
+//! use cascade_ahrs::{Estimator, GnssOutcome, Params};
+//! let mut est = Estimator::<f64>::new(Params::default(), 0.01).expect("valid params");
+//! est.update_imu(0.0, [0.0; 3], [0.0, 0.0, -9.80665]);
+//! let used = est.update_gnss(0.0, [10.0, 10.0, 0.0]);
+//! assert!(used.is_used());
+//! assert!((est.yaw_rad() - core::f64::consts::FRAC_PI_4).abs() < 1e-9);
+//! ```
+//!
+//! ## Features
+//!
+//! `no_std`, no allocation, no `unsafe`; generic over `f32` and `f64` ([`Real`]);
+//! every function through `libm`, so the results are the same on the host and
+//! on a Cortex-M.
 #![no_std]
+#![forbid(unsafe_code)]
+#![warn(missing_docs)]
+
+#[cfg(test)]
+extern crate std;
+
+pub mod detector;
+pub mod diagnostics;
+pub mod estimator;
+pub mod gyro_bias;
+pub mod heading;
+pub mod math;
+pub mod params;
+pub mod real;
+pub mod tilt;
+
+pub use diagnostics::{Counters, Flags, Internals};
+pub use estimator::{Estimator, State};
+pub use heading::{GnssOutcome, GnssReject};
+pub use math::{Mat3, Vec3};
+pub use params::{
+    BiasNoiseModel, BiasUpdate, DetectorThreshold, KaRule, Mode, ParamError, Params,
+    TiltPropagation, WindowPropagation, YawRateSource,
+};
+pub use real::Real;

@@ -1,0 +1,405 @@
+//! The cascade (ALGORITHM.md §7): detector → tilt → gyro bias → heading.
+
+use crate::detector::{AccelDetector, DetectorState};
+use crate::diagnostics::{Counters, Flags, Internals, HEADING_VALID_MAX_SIGMA_RAD};
+use crate::gyro_bias::{GyroBiasFilter, GyroBiasState};
+use crate::heading::{GnssOutcome, GnssReject, HeadingFilter, HeadingState};
+use crate::math::{quat_from_euler, Vec3};
+use crate::params::{Coefficients, ParamError, Params};
+use crate::real::Real;
+use crate::tilt::{TiltFilter, TiltState};
+
+/// Heading variance added per second of a time gap, rad²/s² (the gyro is not
+/// integrated across a gap; 0.5 rad/s 1σ of unknown rotation).
+const GAP_YAW_RATE_SIGMA_RAD_S: f64 = 0.5;
+
+/// Everything the estimator remembers, as plain data (save/restore with
+/// [`Estimator::state`] and [`Estimator::set_state`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct State<T> {
+    /// Detector window and `k_a`.
+    pub detector: DetectorState<T>,
+    /// Filter 1.
+    pub tilt: TiltState<T>,
+    /// Filter 2.
+    pub gyro_bias: GyroBiasState<T>,
+    /// Filter 3.
+    pub heading: HeadingState<T>,
+    /// A first valid IMU sample has been seen.
+    pub initialised: bool,
+    /// Time of the last accepted IMU sample, s.
+    pub last_t_s: f64,
+    /// Raw gyro of the last accepted sample (held over the next step), rad/s.
+    pub last_gyr_rad_s: Vec3<T>,
+    /// Roll and pitch of the last accepted sample (for eq. 46), rad.
+    pub last_roll_pitch_rad: (T, T),
+    /// Time of the last GNSS fix used, s.
+    pub last_gnss_t_s: f64,
+    /// Flags of the last sample.
+    pub flags: Flags,
+    /// Running totals.
+    pub counters: Counters,
+}
+
+/// The three-filter cascade, generic over `f32`/`f64`.
+///
+/// ```
+/// use cascade_ahrs::{Estimator, Params};
+/// let mut est = Estimator::<f64>::new(Params::default(), 0.01).unwrap();
+/// for k in 0..200 {
+///     // level and at rest: specific force [0, 0, -g] in FRD
+///     est.update_imu(k as f64 * 0.01, [0.0; 3], [0.0, 0.0, -9.80665]);
+/// }
+/// assert!(est.roll_rad().abs() < 1e-6);
+/// ```
+#[derive(Clone, Debug)]
+pub struct Estimator<T: Real> {
+    params: Params,
+    coeffs: Coefficients<T>,
+    detector: AccelDetector<T>,
+    tilt: TiltFilter<T>,
+    gyro_bias: GyroBiasFilter<T>,
+    heading: HeadingFilter<T>,
+    initialised: bool,
+    last_t_s: f64,
+    last_gyr: Vec3<T>,
+    last_roll_pitch: (T, T),
+    last_gnss_t_s: f64,
+    flags: Flags,
+    counters: Counters,
+}
+
+impl<T: Real> Estimator<T> {
+    /// Validate `params` and convert them for the nominal `sample_period_s` (s).
+    ///
+    /// The actual step of each sample is taken from its timestamp; the nominal
+    /// period sets the per-sample noise, the detector window and the bias window.
+    pub fn new(params: Params, sample_period_s: f64) -> Result<Self, ParamError> {
+        let coeffs = params.coefficients::<T>(sample_period_s)?;
+        Ok(Estimator {
+            params,
+            detector: AccelDetector::new(&coeffs),
+            tilt: TiltFilter::new(&coeffs),
+            gyro_bias: GyroBiasFilter::new(&coeffs),
+            heading: HeadingFilter::new(&coeffs),
+            coeffs,
+            initialised: false,
+            last_t_s: f64::NEG_INFINITY,
+            last_gyr: Vec3::zero(),
+            last_roll_pitch: (T::ZERO, T::ZERO),
+            last_gnss_t_s: f64::NEG_INFINITY,
+            flags: Flags::empty(),
+            counters: Counters::default(),
+        })
+    }
+
+    /// Back to the state right after [`Estimator::new`].
+    pub fn reset(&mut self) {
+        let c = &self.coeffs;
+        self.detector = AccelDetector::new(c);
+        self.tilt = TiltFilter::new(c);
+        self.gyro_bias = GyroBiasFilter::new(c);
+        self.heading = HeadingFilter::new(c);
+        self.initialised = false;
+        self.last_t_s = f64::NEG_INFINITY;
+        self.last_gyr = Vec3::zero();
+        self.last_roll_pitch = (T::ZERO, T::ZERO);
+        self.last_gnss_t_s = f64::NEG_INFINITY;
+        self.flags = Flags::empty();
+        self.counters = Counters::default();
+    }
+
+    /// The parameters in use.
+    pub fn params(&self) -> &Params {
+        &self.params
+    }
+
+    /// The converted coefficients in use.
+    pub fn coefficients(&self) -> &Coefficients<T> {
+        &self.coeffs
+    }
+
+    /// One IMU sample at time `t_s` (s): raw gyro `gyr_rad_s` (rad/s) and
+    /// accelerometer **specific force** `acc_m_s2` (m/s²), both in the FRD sensor
+    /// frame (a level unit at rest reads `[0, 0, −g]`; the estimator negates it, §1.3).
+    ///
+    /// Never fails: a NaN/infinite value, an all-zero accelerometer or a time not
+    /// after the previous sample skips the sample (state untouched) and sets
+    /// [`Flags::SAMPLE_SKIPPED`] with the reason. Order of operations: §7.
+    pub fn update_imu(&mut self, t_s: f64, gyr_rad_s: [T; 3], acc_m_s2: [T; 3]) -> Flags {
+        let gyr = Vec3(gyr_rad_s);
+        let acc = Vec3(acc_m_s2);
+        let mut flags = self.flags;
+        for f in [
+            Flags::GNSS_USED,
+            Flags::GNSS_DEWEIGHTED,
+            Flags::GNSS_REJECTED,
+            Flags::SAMPLE_SKIPPED,
+            Flags::GAP,
+            Flags::BIAS_UPDATED,
+            Flags::TILT_UPDATE_REJECTED,
+            Flags::SKIP_NON_FINITE,
+            Flags::SKIP_ZERO_ACCEL,
+            Flags::SKIP_NON_INCREASING_TIME,
+        ] {
+            flags.set(f, false);
+        }
+        let skip = if !t_s.is_finite() || !gyr.is_finite() || !acc.is_finite() {
+            self.counters.skipped_non_finite += 1;
+            Some(Flags::SKIP_NON_FINITE)
+        } else if acc.0.iter().all(|v| *v == T::ZERO) {
+            self.counters.skipped_zero_accel += 1;
+            Some(Flags::SKIP_ZERO_ACCEL)
+        } else if self.initialised && !(t_s > self.last_t_s) {
+            self.counters.skipped_non_increasing_time += 1;
+            Some(Flags::SKIP_NON_INCREASING_TIME)
+        } else {
+            None
+        };
+        if let Some(reason) = skip {
+            flags = flags | Flags::SAMPLE_SKIPPED | reason;
+            self.flags = flags;
+            return flags;
+        }
+        self.counters.imu_used += 1;
+        let c = self.coeffs;
+        let p = self.params;
+        let y = -acc; // §1.3: y = −f
+
+        if !self.initialised {
+            // §8: x⁺_0 = y/|y|, P1_0, a⁺_0 = 0, b⁺_0 = 0, ψ held at 0 until GNSS.
+            self.tilt.initialise(&c, &y);
+            let alpha = self.detector.update(&c, t_s, y.norm());
+            self.detector.ka(&c, p.ka_rule);
+            let ev = self.gyro_bias.step(&p, &c, T::ZERO, &Vec3::zero(), &y, &Vec3::zero(), alpha);
+            let _ = ev;
+            self.initialised = true;
+            self.last_t_s = t_s;
+            self.last_gyr = gyr;
+            self.last_roll_pitch = crate::math::roll_pitch_from_down(&self.tilt.down());
+            flags.set(Flags::TILT_INITIALISED, true);
+            flags.set(Flags::ACCEL_DETECTED, alpha);
+            flags.set(Flags::BIAS_WINDOW_ACTIVE, self.gyro_bias.state().window.active);
+            self.flags = flags;
+            return flags;
+        }
+
+        let dt_s = t_s - self.last_t_s;
+        let gap = dt_s > c.max_gap_s;
+        let dt = T::from_f64(dt_s);
+        if gap {
+            // Not integrated: the held gyro says nothing about the rotation in a gap.
+            self.counters.gaps += 1;
+            flags.set(Flags::GAP, true);
+            self.tilt.reopen(&c);
+            self.gyro_bias.abandon_window();
+            self.detector.clear_window();
+            let s = T::from_f64(GAP_YAW_RATE_SIGMA_RAD_S * dt_s);
+            self.heading.inflate(s * s);
+        }
+
+        // 1–2. detector and k_a (§4, eq. 28)
+        let alpha = self.detector.update(&c, t_s, y.norm());
+        let ka = self.detector.ka(&c, p.ka_rule);
+        // 3. filter 1 predict with ω̂ = ω_G,k−1 − b̂_{k−1} (R-06)
+        let b_prev = self.gyro_bias.bias();
+        if !gap {
+            let w_hat = self.last_gyr - b_prev;
+            self.tilt.predict(&p, &c, &w_hat, dt, &self.gyro_bias.cov());
+        }
+        // 4–5. filter 1 update, a⁺, roll/pitch (eqs. 20–29, 2, 3)
+        let ok = self.tilt.update(&p, &c, &y, ka, alpha);
+        flags.set(Flags::TILT_UPDATE_REJECTED, !ok);
+        // 6. filter 2 (§5)
+        let dt_bias = if gap { T::ZERO } else { dt };
+        let ev = self.gyro_bias.step(
+            &p,
+            &c,
+            dt_bias,
+            &self.last_gyr,
+            &y,
+            &self.tilt.state().accel_ext_m_s2,
+            alpha,
+        );
+        if ev.updated {
+            self.counters.bias_updates += 1;
+        }
+        if ev.skipped {
+            self.counters.bias_windows_skipped += 1;
+        }
+        // 7. filter 3 predict with ω̂' = ω_G,k−1 − b̂_k and φ_{k−1}, θ_{k−1} (eq. 46)
+        if !gap {
+            let w_hat = self.last_gyr - self.gyro_bias.bias();
+            let (roll_prev, pitch_prev) = self.last_roll_pitch;
+            let pbzz = self.gyro_bias.cov().0[2][2];
+            self.heading
+                .predict(&p, &c, &w_hat, roll_prev, pitch_prev, dt, pbzz);
+        }
+        self.last_roll_pitch = crate::math::roll_pitch_from_down(&self.tilt.down());
+        self.last_t_s = t_s;
+        self.last_gyr = gyr;
+        flags.set(Flags::ACCEL_DETECTED, alpha);
+        flags.set(Flags::BIAS_UPDATED, ev.updated);
+        flags.set(Flags::BIAS_WINDOW_ACTIVE, self.gyro_bias.state().window.active);
+        self.set_heading_flags(&mut flags);
+        self.flags = flags;
+        flags
+    }
+
+    fn set_heading_flags(&self, flags: &mut Flags) {
+        let hs = self.heading.state();
+        flags.set(Flags::HEADING_INITIALISED, hs.initialised);
+        flags.set(
+            Flags::HEADING_VALID,
+            hs.initialised && self.heading.sigma().to_f64() < HEADING_VALID_MAX_SIGMA_RAD,
+        );
+    }
+
+    /// One GNSS velocity fix at time `t_s` (s), NED velocity `vel_ned_m_s` (m/s).
+    ///
+    /// Call it after the [`Estimator::update_imu`] of the first IMU sample whose
+    /// time is at or after the fix time (§7, multirate). Returns whether the fix
+    /// was used and, if not, why.
+    pub fn update_gnss(&mut self, t_s: f64, vel_ned_m_s: [T; 3]) -> GnssOutcome {
+        let v = Vec3(vel_ned_m_s);
+        let out = if !t_s.is_finite() || !v.0[0].is_finite() || !v.0[1].is_finite() {
+            GnssOutcome::Rejected(GnssReject::InvalidInput)
+        } else if !self.initialised {
+            GnssOutcome::Rejected(GnssReject::NotInitialised)
+        } else if t_s <= self.last_gnss_t_s {
+            GnssOutcome::Rejected(GnssReject::OutOfOrder)
+        } else {
+            self.heading.correct(&self.params, &self.coeffs, &v)
+        };
+        let mut flags = self.flags;
+        match out {
+            GnssOutcome::Used { deweighted, .. } => {
+                self.last_gnss_t_s = t_s;
+                self.counters.gnss_used += 1;
+                flags.set(Flags::GNSS_USED, true);
+                flags.set(Flags::GNSS_DEWEIGHTED, deweighted);
+            }
+            GnssOutcome::Rejected(_) => {
+                self.counters.gnss_rejected += 1;
+                flags.set(Flags::GNSS_REJECTED, true);
+            }
+        }
+        self.set_heading_flags(&mut flags);
+        self.flags = flags;
+        out
+    }
+
+    /// Roll φ, rad (eq. 2).
+    pub fn roll_rad(&self) -> T {
+        crate::math::roll_pitch_from_down(&self.tilt.down()).0
+    }
+    /// Pitch θ, rad (eq. 3, R-05).
+    pub fn pitch_rad(&self) -> T {
+        crate::math::roll_pitch_from_down(&self.tilt.down()).1
+    }
+    /// Heading ψ, rad, clockwise from North in (−π, π]. Before the first GNSS
+    /// course it is the gyro integration from 0 (see [`Flags::HEADING_INITIALISED`]).
+    pub fn yaw_rad(&self) -> T {
+        self.heading.yaw()
+    }
+    /// `((roll, pitch), (σ_roll, σ_pitch))`, rad.
+    pub fn roll_pitch_with_sigma_rad(&self) -> ((T, T), (T, T)) {
+        self.tilt.roll_pitch_with_sigma()
+    }
+    /// Heading 1σ, rad (π before initialisation).
+    pub fn yaw_sigma_rad(&self) -> T {
+        self.heading.sigma()
+    }
+    /// Hamilton quaternion `[w, x, y, z]` of the sensor→NED rotation.
+    pub fn quaternion(&self) -> [T; 4] {
+        quat_from_euler(self.roll_rad(), self.pitch_rad(), self.yaw_rad())
+    }
+    /// Unit down direction in the sensor frame, `x = Cᵀe3` (the tilt state).
+    /// Independent of the sensor mounting: valid for any sensor frame.
+    pub fn down_sensor(&self) -> [T; 3] {
+        self.tilt.down().0
+    }
+    /// Gyro bias estimate, rad/s, sensor axes.
+    pub fn gyro_bias_rad_s(&self) -> [T; 3] {
+        self.gyro_bias.bias().0
+    }
+    /// Gyro bias 1σ per axis, rad/s.
+    pub fn gyro_bias_sigma_rad_s(&self) -> [T; 3] {
+        let p = self.gyro_bias.cov();
+        [0, 1, 2].map(|i| p.0[i][i].max(T::ZERO).sqrt())
+    }
+    /// Estimated kinematic acceleration in the sensor frame, `Cᵀaⁿ = −a⁺`, m/s².
+    pub fn external_accel_m_s2(&self) -> [T; 3] {
+        (-self.tilt.state().accel_ext_m_s2).0
+    }
+    /// Flags of the last sample.
+    pub fn flags(&self) -> Flags {
+        self.flags
+    }
+    /// Running totals.
+    pub fn counters(&self) -> &Counters {
+        &self.counters
+    }
+    /// Internal signals for plots.
+    pub fn internals(&self) -> Internals<T> {
+        let ts = self.tilt.state();
+        let bs = self.gyro_bias.state();
+        let hs = self.heading.state();
+        Internals {
+            adaptive_noise_m2_s4: ts.adaptive_noise,
+            tilt_innovation_m_s2: ts.innovation_m_s2,
+            detector_rms_m_s2: self.detector.rms_m_s2(),
+            ka: self.detector.state().ka,
+            bias_window_active: bs.window.active,
+            bias_window_elapsed_s: bs.window.elapsed_s,
+            bias_innovation_m_s2: bs.innovation_m_s2,
+            heading_innovation_rad: hs.innovation_rad,
+            yaw_rate_rad_s: hs.yaw_rate_rad_s,
+            heading_bias_z_rad_s: hs.bias_z_rad_s,
+        }
+    }
+    /// Covariance of the tilt state `P1` (row-major).
+    pub fn tilt_covariance(&self) -> [[T; 3]; 3] {
+        self.tilt.state().cov.0
+    }
+    /// Covariance of the gyro bias `P_b`, (rad/s)² (row-major).
+    pub fn gyro_bias_covariance(&self) -> [[T; 3]; 3] {
+        self.gyro_bias.cov().0
+    }
+    /// Set a known gyro bias (rad/s) and its 1σ (rad/s), e.g. from a static calibration.
+    pub fn set_gyro_bias(&mut self, bias_rad_s: [T; 3], sigma_rad_s: T) {
+        self.gyro_bias.set_bias(Vec3(bias_rad_s), sigma_rad_s * sigma_rad_s);
+    }
+
+    /// A copy of the whole state as plain data.
+    pub fn state(&self) -> State<T> {
+        State {
+            detector: *self.detector.state(),
+            tilt: *self.tilt.state(),
+            gyro_bias: *self.gyro_bias.state(),
+            heading: *self.heading.state(),
+            initialised: self.initialised,
+            last_t_s: self.last_t_s,
+            last_gyr_rad_s: self.last_gyr,
+            last_roll_pitch_rad: self.last_roll_pitch,
+            last_gnss_t_s: self.last_gnss_t_s,
+            flags: self.flags,
+            counters: self.counters,
+        }
+    }
+
+    /// Restore a state saved with [`Estimator::state`] (same parameters assumed).
+    pub fn set_state(&mut self, s: State<T>) {
+        self.detector.set_state(s.detector);
+        self.tilt.set_state(s.tilt);
+        self.gyro_bias.set_state(s.gyro_bias);
+        self.heading.set_state(s.heading);
+        self.initialised = s.initialised;
+        self.last_t_s = s.last_t_s;
+        self.last_gyr = s.last_gyr_rad_s;
+        self.last_roll_pitch = s.last_roll_pitch_rad;
+        self.last_gnss_t_s = s.last_gnss_t_s;
+        self.flags = s.flags;
+        self.counters = s.counters;
+    }
+}

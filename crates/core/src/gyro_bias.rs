@@ -1,0 +1,324 @@
+//! Filter 2: the gyro-bias Kalman filter (ALGORITHM.md §5, eqs. 30–44).
+//!
+//! The state is the total gyro bias `b` (rad/s, sensor axes). The observation
+//! compares the accelerometer at the end of a window with the accelerometer
+//! at its start carried forward by the **raw** gyro (eq. 32–35): a bias makes
+//! the carried vector drift away from the measured one, at a rate
+//! `−[y0×] b`. Only the components of `b` perpendicular to gravity are
+//! observable in any one window (§5.5).
+
+use crate::math::{rotation_exp, Mat3, Vec3};
+use crate::params::{BiasNoiseModel, BiasUpdate, Coefficients, Params, WindowPropagation};
+use crate::real::Real;
+
+const COV_FLOOR: f64 = 1e-20;
+
+/// Plain-data state of the bias window (§5.4).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct BiasWindow<T> {
+    /// A window is open.
+    pub active: bool,
+    /// `y_{t0}`, the gravity reading at the window start, m/s².
+    pub y0: Vec3<T>,
+    /// `v`: `y0` carried forward by the raw gyro (exact propagation, R-18), m/s².
+    pub v: Vec3<T>,
+    /// `J = ∂v/∂b`, m/s² per rad/s.
+    pub jac: Mat3<T>,
+    /// `Σ Δt ω_G` since the window start (first-order U, eq. 35), rad.
+    pub rot_sum: Vec3<T>,
+    /// Samples integrated, `L = k − k0`.
+    pub samples: usize,
+    /// Time integrated, `T_w = Σ Δt`, s.
+    pub elapsed_s: T,
+}
+
+impl<T: Real> BiasWindow<T> {
+    /// A closed window.
+    pub fn closed() -> Self {
+        BiasWindow {
+            active: false,
+            y0: Vec3::zero(),
+            v: Vec3::zero(),
+            jac: Mat3::zero(),
+            rot_sum: Vec3::zero(),
+            samples: 0,
+            elapsed_s: T::ZERO,
+        }
+    }
+}
+
+/// Plain-data state of the gyro-bias filter.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct GyroBiasState<T> {
+    /// Bias estimate `b̂`, rad/s.
+    pub bias_rad_s: Vec3<T>,
+    /// Its covariance `P_b`, (rad/s)².
+    pub cov: Mat3<T>,
+    /// The observation window.
+    pub window: BiasWindow<T>,
+    /// Last observation residual `z_b − H_b b⁻`, m/s².
+    pub innovation_m_s2: Vec3<T>,
+    /// Number of measurement updates so far.
+    pub updates: u32,
+}
+
+/// What the bias filter did on one sample.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct BiasEvent {
+    /// A measurement update was applied.
+    pub updated: bool,
+    /// A window reached its end with acceleration detected and was discarded.
+    pub skipped: bool,
+    /// A first-order window exceeded `Θ_max` and was abandoned.
+    pub abandoned: bool,
+    /// A new window was opened.
+    pub started: bool,
+}
+
+/// The gyro-bias filter.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct GyroBiasFilter<T> {
+    state: GyroBiasState<T>,
+}
+
+impl<T: Real> GyroBiasFilter<T> {
+    /// Zero bias with `P_b,0` (§8), no window.
+    pub fn new(c: &Coefficients<T>) -> Self {
+        GyroBiasFilter {
+            state: GyroBiasState {
+                bias_rad_s: Vec3::zero(),
+                cov: Mat3::diag(c.bias_init_var),
+                window: BiasWindow::closed(),
+                innovation_m_s2: Vec3::zero(),
+                updates: 0,
+            },
+        }
+    }
+
+    /// Plain-data state.
+    pub fn state(&self) -> &GyroBiasState<T> {
+        &self.state
+    }
+
+    /// Replace the state.
+    pub fn set_state(&mut self, s: GyroBiasState<T>) {
+        self.state = s;
+    }
+
+    /// Bias estimate, rad/s.
+    pub fn bias(&self) -> Vec3<T> {
+        self.state.bias_rad_s
+    }
+
+    /// Bias covariance, (rad/s)².
+    pub fn cov(&self) -> Mat3<T> {
+        self.state.cov
+    }
+
+    /// Close the window without using it (after a gap).
+    pub fn abandon_window(&mut self) {
+        self.state.window = BiasWindow::closed();
+    }
+
+    /// Set a known bias (e.g. from a static calibration) with its variance.
+    pub fn set_bias(&mut self, bias_rad_s: Vec3<T>, var: T) {
+        self.state.bias_rad_s = bias_rad_s;
+        self.state.cov = Mat3::diag(var);
+    }
+
+    /// Process model, eq. 30 with R-15: `b⁻ = k_b b⁺`, `P⁻ = k_b² P⁺ + q_b I`.
+    fn predict(&mut self, c: &Coefficients<T>, dt: T) {
+        let s = &mut self.state;
+        if c.bias_inv_tau > T::ZERO {
+            let kb = (-dt * c.bias_inv_tau).exp();
+            s.bias_rad_s = s.bias_rad_s.scale(kb);
+            s.cov = s.cov.scale(kb * kb);
+        }
+        s.cov = s.cov + Mat3::diag(c.bias_rw_psd * dt);
+    }
+
+    fn open_window(&mut self, y: &Vec3<T>) {
+        let w = &mut self.state.window;
+        *w = BiasWindow::closed();
+        w.active = true;
+        w.y0 = *y;
+        w.v = *y;
+    }
+
+    /// One IMU sample (ALGORITHM.md §5.4 and §7 step 6): predict; advance the open
+    /// window with the raw gyro `w_raw` held over `dt`; update at the window end
+    /// (or every sample in [`BiasUpdate::PerSample`]); open a new window at a quiet
+    /// sample. `y` is the gravity reading of this sample, `accel_ext` filter 1's
+    /// `a⁺` (used only by eq. 41 as printed), `alpha` the detector flag.
+    pub fn step(
+        &mut self,
+        p: &Params,
+        c: &Coefficients<T>,
+        dt: T,
+        w_raw: &Vec3<T>,
+        y: &Vec3<T>,
+        accel_ext: &Vec3<T>,
+        alpha: bool,
+    ) -> BiasEvent {
+        let mut ev = BiasEvent::default();
+        self.predict(c, dt);
+        if self.state.window.active {
+            let w = &mut self.state.window;
+            w.samples += 1;
+            w.elapsed_s += dt;
+            match p.bias_window_propagation {
+                WindowPropagation::Exact => {
+                    // Φ = Exp(−Δt ω), J ← Φ J − Δt [v×], v ← Φ v
+                    let phi = rotation_exp(&w_raw.scale(-dt));
+                    w.jac = phi.mul_mat(&w.jac) - w.v.skew().scale(dt);
+                    w.v = phi.mul_vec(&w.v);
+                }
+                WindowPropagation::FirstOrder => {
+                    // eq. 35: U = I + Δt Σ[ω×]; Uᵀ y0 = y0 − (Σ Δt ω) × y0
+                    w.rot_sum += w_raw.scale(dt);
+                    w.v = w.y0 - w.rot_sum.cross(&w.y0);
+                    // eq. 42: H_b = −L Δt [y0×]
+                    w.jac = w.y0.skew().scale(-w.elapsed_s);
+                }
+            }
+            let abandon = p.bias_window_propagation == WindowPropagation::FirstOrder
+                && w.rot_sum.norm() > c.bias_max_rotation;
+            let at_end = w.samples >= c.bias_window_samples;
+            if abandon {
+                ev.abandoned = true;
+                self.state.window.active = false;
+            } else {
+                let due = match p.bias_update {
+                    BiasUpdate::PerWindow => at_end,
+                    BiasUpdate::PerSample => true,
+                };
+                if due {
+                    let inflate_inf = !(c.bias_accel_inflation.is_finite());
+                    if alpha && inflate_inf {
+                        ev.skipped = true;
+                    } else {
+                        ev.updated = self.measurement_update(p, c, y, accel_ext, alpha);
+                    }
+                }
+                if at_end {
+                    self.state.window.active = false;
+                }
+            }
+        }
+        if !self.state.window.active && !alpha {
+            self.open_window(y);
+            ev.started = true;
+        }
+        ev
+    }
+
+    /// Measurement update with eqs. 41–44 (Paper) or R-17/R-19 (Recommended).
+    fn measurement_update(
+        &mut self,
+        p: &Params,
+        c: &Coefficients<T>,
+        y: &Vec3<T>,
+        accel_ext: &Vec3<T>,
+        alpha: bool,
+    ) -> bool {
+        let s = &mut self.state;
+        let w = &s.window;
+        // eq. 41 (Paper: minus a⁺) / R-17: z_b = y_t − v
+        let mut z = *y - w.v;
+        if p.bias_subtract_accel_estimate {
+            z -= *accel_ext;
+        }
+        let h = w.jac;
+        // R_b: eq. 44 or R-19.
+        let mut r = match p.bias_noise_model {
+            BiasNoiseModel::Paper => Mat3::diag(c.accel_var),
+            BiasNoiseModel::Propagated => {
+                let y0 = w.y0;
+                let gyro = (Mat3::diag(y0.norm_sq()) - y0.outer(&y0)).scale(w.elapsed_s * c.gyro_psd);
+                Mat3::diag(T::TWO * c.accel_var + c.bias_floor_var) + gyro
+            }
+        };
+        if alpha && c.bias_accel_inflation.is_finite() {
+            r = r + Mat3::diag(c.bias_accel_inflation);
+        }
+        let pm = s.cov;
+        let innov = z - h.mul_vec(&s.bias_rad_s);
+        let sm = h.congruence(&pm) + r;
+        let Some(sm_inv) = sm.symmetrize().inverse_spd() else {
+            return false;
+        };
+        let k = pm.mul_mat(&h.transpose()).mul_mat(&sm_inv);
+        let b = s.bias_rad_s + k.mul_vec(&innov);
+        let ikh = Mat3::identity() - k.mul_mat(&h);
+        let cov = ikh.congruence(&pm) + k.congruence(&r);
+        if !b.is_finite() || !cov.is_finite() {
+            return false;
+        }
+        s.innovation_m_s2 = innov;
+        s.bias_rad_s = b;
+        s.cov = cov.condition_covariance(T::from_f64(COV_FLOOR));
+        s.updates = s.updates.saturating_add(1);
+        true
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::math::dcm_from_euler;
+
+    // ALGORITHM.md §12 test 5 (second part): during a pure rotation about body x
+    // at 5 °/s, a 1 s window gives z_b ≈ H_b b, checked against the exact Jacobian.
+    #[test]
+    fn window_observation_matches_jacobian() {
+        let p = Params::default();
+        let c: Coefficients<f64> = p.coefficients(0.01).unwrap_or_else(|e| panic!("{e}"));
+        let g = c.g;
+        let rate = 5f64.to_radians();
+        let bias = Vec3::new(0.2f64, -0.3, 0.25).scale(core::f64::consts::PI / 180.0);
+        let mut f = GyroBiasFilter::new(&c);
+        let dt = 0.01;
+        let y_at = |k: usize| dcm_from_euler(rate * k as f64 * dt, 0.3, 0.0).row(2).scale(g);
+        // open the window at k = 0
+        let ev = f.step(&p, &c, dt, &Vec3::zero(), &y_at(0), &Vec3::zero(), false);
+        assert!(ev.started);
+        // advance 99 samples (no update yet), then inspect before the 100th
+        let w_meas = Vec3::new(rate, 0.0, 0.0) + bias;
+        for k in 1..100 {
+            let ev = f.step(&p, &c, dt, &w_meas, &y_at(k), &Vec3::zero(), false);
+            assert!(!ev.updated);
+        }
+        let win = f.state().window;
+        // integrate one more step by hand to compare with the exact window result
+        let phi = rotation_exp(&w_meas.scale(-dt));
+        let v = phi.mul_vec(&win.v);
+        let jac = phi.mul_mat(&win.jac) - win.v.skew().scale(dt);
+        let z = y_at(100) - v;
+        let hb = jac.mul_vec(&bias);
+        // The residual is second order in the bias, ≈ |J b|·|b|·T_w = 0.07 · 0.0063 · 1
+        // ≈ 4e-4 m/s²; 1e-3 leaves margin while still failing for a wrong Jacobian (0.05).
+        assert!((z - hb).norm() < 1e-3, "z {:?} hb {:?}", z, hb);
+        // and the first-order H_b = −T[y0×] is close for this small rotation
+        let h1 = y_at(0).skew().scale(-1.0).mul_vec(&bias);
+        assert!((hb - h1).norm() < 0.1 * hb.norm());
+        let ev = f.step(&p, &c, dt, &w_meas, &y_at(100), &Vec3::zero(), false);
+        assert!(ev.updated && ev.started);
+    }
+
+    #[test]
+    fn skipped_when_accelerating_at_window_end() {
+        let p = Params::default();
+        let c: Coefficients<f64> = p.coefficients(0.01).unwrap_or_else(|e| panic!("{e}"));
+        let y = Vec3::new(0.0, 0.0, c.g);
+        let mut f = GyroBiasFilter::new(&c);
+        f.step(&p, &c, 0.01, &Vec3::zero(), &y, &Vec3::zero(), false);
+        let mut skipped = false;
+        for k in 1..=100 {
+            let ev = f.step(&p, &c, 0.01, &Vec3::zero(), &y, &Vec3::zero(), k == 100);
+            skipped |= ev.skipped;
+            assert!(!ev.updated);
+        }
+        assert!(skipped);
+        assert!(!f.state().window.active, "no window opens on an accelerated sample");
+    }
+}

@@ -1,0 +1,552 @@
+//! Fixed-size 3-vector and 3×3-matrix arithmetic, rotations and angles.
+//!
+//! Only what the filters need, on the stack, no heap. Conventions are those of
+//! `docs/conventions.md`: `C = Rz(ψ) Ry(θ) Rx(φ)` maps sensor (FRD) vectors to
+//! the navigation frame (NED); quaternions are Hamilton `[w, x, y, z]` for the
+//! same rotation.
+
+use crate::real::Real;
+use core::ops::{Add, AddAssign, Index, IndexMut, Mul, Neg, Sub, SubAssign};
+
+/// A column 3-vector.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Vec3<T>(pub [T; 3]);
+
+/// A 3×3 matrix stored row-major: `m.0[row][col]`.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Mat3<T>(pub [[T; 3]; 3]);
+
+impl<T: Real> Vec3<T> {
+    /// The zero vector.
+    pub const fn zero() -> Self {
+        Vec3([T::ZERO; 3])
+    }
+    /// Build from components.
+    pub const fn new(x: T, y: T, z: T) -> Self {
+        Vec3([x, y, z])
+    }
+    /// Unit vector along NED down / body z: `e3 = [0, 0, 1]`.
+    pub const fn e3() -> Self {
+        Vec3([T::ZERO, T::ZERO, T::ONE])
+    }
+    /// Dot product.
+    #[inline]
+    pub fn dot(&self, o: &Self) -> T {
+        self.0[0] * o.0[0] + self.0[1] * o.0[1] + self.0[2] * o.0[2]
+    }
+    /// Cross product `self × o`.
+    #[inline]
+    pub fn cross(&self, o: &Self) -> Self {
+        let a = &self.0;
+        let b = &o.0;
+        Vec3([
+            a[1] * b[2] - a[2] * b[1],
+            a[2] * b[0] - a[0] * b[2],
+            a[0] * b[1] - a[1] * b[0],
+        ])
+    }
+    /// Squared Euclidean norm.
+    #[inline]
+    pub fn norm_sq(&self) -> T {
+        self.dot(self)
+    }
+    /// Euclidean norm.
+    #[inline]
+    pub fn norm(&self) -> T {
+        self.norm_sq().sqrt()
+    }
+    /// Multiply by a scalar.
+    #[inline]
+    pub fn scale(&self, s: T) -> Self {
+        Vec3([self.0[0] * s, self.0[1] * s, self.0[2] * s])
+    }
+    /// `self / |self|`, or `self` unchanged when its norm is zero.
+    #[inline]
+    pub fn normalized(&self) -> Self {
+        let n = self.norm();
+        if n > T::ZERO {
+            self.scale(T::ONE / n)
+        } else {
+            *self
+        }
+    }
+    /// `true` when every component is finite.
+    #[inline]
+    pub fn is_finite(&self) -> bool {
+        self.0.iter().all(|v| v.is_finite())
+    }
+    /// Skew-symmetric matrix `[v×]` with `[v×] w = v × w` (ALGORITHM.md §1.2).
+    #[inline]
+    pub fn skew(&self) -> Mat3<T> {
+        let [x, y, z] = self.0;
+        let o = T::ZERO;
+        Mat3([[o, -z, y], [z, o, -x], [-y, x, o]])
+    }
+    /// Outer product `self oᵀ`.
+    #[inline]
+    pub fn outer(&self, o: &Self) -> Mat3<T> {
+        let mut m = Mat3::zero();
+        for i in 0..3 {
+            for j in 0..3 {
+                m.0[i][j] = self.0[i] * o.0[j];
+            }
+        }
+        m
+    }
+    /// Convert to another precision through `f64`.
+    pub fn cast<U: Real>(&self) -> Vec3<U> {
+        Vec3(self.0.map(|v| U::from_f64(v.to_f64())))
+    }
+}
+
+impl<T: Real> Index<usize> for Vec3<T> {
+    type Output = T;
+    fn index(&self, i: usize) -> &T {
+        &self.0[i]
+    }
+}
+impl<T: Real> IndexMut<usize> for Vec3<T> {
+    fn index_mut(&mut self, i: usize) -> &mut T {
+        &mut self.0[i]
+    }
+}
+impl<T: Real> Add for Vec3<T> {
+    type Output = Self;
+    fn add(self, o: Self) -> Self {
+        Vec3([self.0[0] + o.0[0], self.0[1] + o.0[1], self.0[2] + o.0[2]])
+    }
+}
+impl<T: Real> AddAssign for Vec3<T> {
+    fn add_assign(&mut self, o: Self) {
+        *self = *self + o;
+    }
+}
+impl<T: Real> Sub for Vec3<T> {
+    type Output = Self;
+    fn sub(self, o: Self) -> Self {
+        Vec3([self.0[0] - o.0[0], self.0[1] - o.0[1], self.0[2] - o.0[2]])
+    }
+}
+impl<T: Real> SubAssign for Vec3<T> {
+    fn sub_assign(&mut self, o: Self) {
+        *self = *self - o;
+    }
+}
+impl<T: Real> Neg for Vec3<T> {
+    type Output = Self;
+    fn neg(self) -> Self {
+        Vec3(self.0.map(|v| -v))
+    }
+}
+impl<T: Real> From<[T; 3]> for Vec3<T> {
+    fn from(a: [T; 3]) -> Self {
+        Vec3(a)
+    }
+}
+impl<T: Real> From<Vec3<T>> for [T; 3] {
+    fn from(v: Vec3<T>) -> Self {
+        v.0
+    }
+}
+
+impl<T: Real> Mat3<T> {
+    /// The zero matrix.
+    pub const fn zero() -> Self {
+        Mat3([[T::ZERO; 3]; 3])
+    }
+    /// The identity.
+    pub const fn identity() -> Self {
+        let (o, l) = (T::ZERO, T::ONE);
+        Mat3([[l, o, o], [o, l, o], [o, o, l]])
+    }
+    /// `s·I`.
+    pub fn diag(s: T) -> Self {
+        Self::identity().scale(s)
+    }
+    /// Diagonal matrix from a vector.
+    pub fn from_diag(d: &Vec3<T>) -> Self {
+        let mut m = Self::zero();
+        for i in 0..3 {
+            m.0[i][i] = d.0[i];
+        }
+        m
+    }
+    /// Transpose.
+    #[inline]
+    pub fn transpose(&self) -> Self {
+        let mut m = Self::zero();
+        for i in 0..3 {
+            for j in 0..3 {
+                m.0[i][j] = self.0[j][i];
+            }
+        }
+        m
+    }
+    /// Multiply every element by a scalar.
+    #[inline]
+    pub fn scale(&self, s: T) -> Self {
+        Mat3(self.0.map(|r| r.map(|v| v * s)))
+    }
+    /// Matrix–vector product.
+    #[inline]
+    pub fn mul_vec(&self, v: &Vec3<T>) -> Vec3<T> {
+        let m = &self.0;
+        Vec3([
+            m[0][0] * v.0[0] + m[0][1] * v.0[1] + m[0][2] * v.0[2],
+            m[1][0] * v.0[0] + m[1][1] * v.0[1] + m[1][2] * v.0[2],
+            m[2][0] * v.0[0] + m[2][1] * v.0[1] + m[2][2] * v.0[2],
+        ])
+    }
+    /// Matrix–matrix product.
+    #[inline]
+    pub fn mul_mat(&self, o: &Self) -> Self {
+        let mut m = Self::zero();
+        for i in 0..3 {
+            for j in 0..3 {
+                m.0[i][j] =
+                    self.0[i][0] * o.0[0][j] + self.0[i][1] * o.0[1][j] + self.0[i][2] * o.0[2][j];
+            }
+        }
+        m
+    }
+    /// `self · o · selfᵀ` (covariance congruence).
+    #[inline]
+    pub fn congruence(&self, o: &Self) -> Self {
+        self.mul_mat(o).mul_mat(&self.transpose())
+    }
+    /// Trace.
+    #[inline]
+    pub fn trace(&self) -> T {
+        self.0[0][0] + self.0[1][1] + self.0[2][2]
+    }
+    /// `(self + selfᵀ)/2`.
+    #[inline]
+    pub fn symmetrize(&self) -> Self {
+        let mut m = *self;
+        for i in 0..3 {
+            for j in (i + 1)..3 {
+                let v = (self.0[i][j] + self.0[j][i]) * T::HALF;
+                m.0[i][j] = v;
+                m.0[j][i] = v;
+            }
+        }
+        m
+    }
+    /// Symmetrise and clamp the diagonal to at least `floor` (ALGORITHM.md §12).
+    pub fn condition_covariance(&self, floor: T) -> Self {
+        let mut m = self.symmetrize();
+        for i in 0..3 {
+            if !(m.0[i][i] >= floor) {
+                m.0[i][i] = floor;
+            }
+        }
+        m
+    }
+    /// Column `j`.
+    pub fn col(&self, j: usize) -> Vec3<T> {
+        Vec3([self.0[0][j], self.0[1][j], self.0[2][j]])
+    }
+    /// Row `i`.
+    pub fn row(&self, i: usize) -> Vec3<T> {
+        Vec3(self.0[i])
+    }
+    /// `true` when every element is finite.
+    pub fn is_finite(&self) -> bool {
+        self.0.iter().all(|r| r.iter().all(|v| v.is_finite()))
+    }
+    /// Inverse of a symmetric positive-definite matrix through its Cholesky
+    /// factor `L Lᵀ`. Returns `None` when the matrix is not numerically SPD.
+    pub fn inverse_spd(&self) -> Option<Self> {
+        let a = &self.0;
+        let l00 = a[0][0];
+        if !(l00 > T::ZERO) {
+            return None;
+        }
+        let l00 = l00.sqrt();
+        let l10 = a[1][0] / l00;
+        let l20 = a[2][0] / l00;
+        let d1 = a[1][1] - l10 * l10;
+        if !(d1 > T::ZERO) {
+            return None;
+        }
+        let l11 = d1.sqrt();
+        let l21 = (a[2][1] - l20 * l10) / l11;
+        let d2 = a[2][2] - l20 * l20 - l21 * l21;
+        if !(d2 > T::ZERO) {
+            return None;
+        }
+        let l22 = d2.sqrt();
+        // Inverse of the lower-triangular factor.
+        let i00 = T::ONE / l00;
+        let i11 = T::ONE / l11;
+        let i22 = T::ONE / l22;
+        let i10 = -l10 * i00 * i11;
+        let i21 = -l21 * i11 * i22;
+        let i20 = -(l20 * i00 + l21 * i10) * i22;
+        let li = Mat3([[i00, T::ZERO, T::ZERO], [i10, i11, T::ZERO], [i20, i21, i22]]);
+        // A⁻¹ = L⁻ᵀ L⁻¹.
+        Some(li.transpose().mul_mat(&li))
+    }
+    /// Convert to another precision through `f64`.
+    pub fn cast<U: Real>(&self) -> Mat3<U> {
+        Mat3(self.0.map(|r| r.map(|v| U::from_f64(v.to_f64()))))
+    }
+}
+
+impl<T: Real> Add for Mat3<T> {
+    type Output = Self;
+    fn add(self, o: Self) -> Self {
+        let mut m = self;
+        for i in 0..3 {
+            for j in 0..3 {
+                m.0[i][j] += o.0[i][j];
+            }
+        }
+        m
+    }
+}
+impl<T: Real> Sub for Mat3<T> {
+    type Output = Self;
+    fn sub(self, o: Self) -> Self {
+        let mut m = self;
+        for i in 0..3 {
+            for j in 0..3 {
+                m.0[i][j] -= o.0[i][j];
+            }
+        }
+        m
+    }
+}
+impl<T: Real> Mul for Mat3<T> {
+    type Output = Self;
+    fn mul(self, o: Self) -> Self {
+        self.mul_mat(&o)
+    }
+}
+
+/// Rotation matrix of the rotation vector `phi` (Rodrigues' formula): `Exp([phi×])`.
+pub fn rotation_exp<T: Real>(phi: &Vec3<T>) -> Mat3<T> {
+    let th2 = phi.norm_sq();
+    let k = phi.skew();
+    let k2 = k.mul_mat(&k);
+    let (a, b) = if th2 < T::from_f64(1e-8) {
+        // Taylor series: sin θ/θ ≈ 1 − θ²/6, (1 − cos θ)/θ² ≈ 1/2 − θ²/24.
+        (
+            T::ONE - th2 / T::from_f64(6.0),
+            T::HALF - th2 / T::from_f64(24.0),
+        )
+    } else {
+        let th = th2.sqrt();
+        (th.sin() / th, (T::ONE - th.cos()) / th2)
+    };
+    Mat3::identity() + k.scale(a) + k2.scale(b)
+}
+
+/// Wrap an angle to `(−π, π]` (the one place angles are wrapped, R-22).
+pub fn wrap_pi<T: Real>(a: T) -> T {
+    if !a.is_finite() {
+        return a;
+    }
+    let two_pi = T::TWO * T::PI;
+    let mut w = a - two_pi * ((a + T::PI) / two_pi).floor();
+    // `w` is in [−π, π); map −π to +π.
+    if w <= -T::PI {
+        w += two_pi;
+    }
+    if w > T::PI {
+        w -= two_pi;
+    }
+    w
+}
+
+/// `C = Rz(yaw) Ry(pitch) Rx(roll)` (eq. 1 with the (2,2) element corrected, R-03).
+pub fn dcm_from_euler<T: Real>(roll: T, pitch: T, yaw: T) -> Mat3<T> {
+    let (sf, cf) = (roll.sin(), roll.cos());
+    let (st, ct) = (pitch.sin(), pitch.cos());
+    let (sp, cp) = (yaw.sin(), yaw.cos());
+    Mat3([
+        [cp * ct, cp * st * sf - sp * cf, cp * st * cf + sp * sf],
+        [sp * ct, sp * st * sf + cp * cf, sp * st * cf - cp * sf],
+        [-st, ct * sf, ct * cf],
+    ])
+}
+
+/// Roll and pitch from the third row `x = Cᵀe3` (eq. 2 with R-04, eq. 3 with R-05).
+///
+/// Never NaN for a finite, non-zero `x`, whatever its norm.
+pub fn roll_pitch_from_down<T: Real>(x: &Vec3<T>) -> (T, T) {
+    let roll = x.0[1].atan2(x.0[2]);
+    let pitch = (-x.0[0]).atan2(x.0[1].hypot(x.0[2]));
+    (roll, pitch)
+}
+
+/// ZYX Euler angles `(roll, pitch, yaw)` of a rotation matrix.
+pub fn euler_from_dcm<T: Real>(c: &Mat3<T>) -> (T, T, T) {
+    let (roll, pitch) = roll_pitch_from_down(&c.row(2));
+    let yaw = c.0[1][0].atan2(c.0[0][0]);
+    (roll, pitch, yaw)
+}
+
+/// Hamilton quaternion `[w, x, y, z]` of `Rz(yaw) Ry(pitch) Rx(roll)`, with `w ≥ 0`.
+pub fn quat_from_euler<T: Real>(roll: T, pitch: T, yaw: T) -> [T; 4] {
+    let (sr, cr) = ((roll * T::HALF).sin(), (roll * T::HALF).cos());
+    let (sp, cp) = ((pitch * T::HALF).sin(), (pitch * T::HALF).cos());
+    let (sy, cy) = ((yaw * T::HALF).sin(), (yaw * T::HALF).cos());
+    let q = [
+        cr * cp * cy + sr * sp * sy,
+        sr * cp * cy - cr * sp * sy,
+        cr * sp * cy + sr * cp * sy,
+        cr * cp * sy - sr * sp * cy,
+    ];
+    if q[0] < T::ZERO {
+        q.map(|v| -v)
+    } else {
+        q
+    }
+}
+
+/// Rotation matrix of a Hamilton quaternion `[w, x, y, z]` (normalised first).
+pub fn dcm_from_quat<T: Real>(q: &[T; 4]) -> Mat3<T> {
+    let n = (q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3]).sqrt();
+    let [w, x, y, z] = if n > T::ZERO {
+        q.map(|v| v / n)
+    } else {
+        [T::ONE, T::ZERO, T::ZERO, T::ZERO]
+    };
+    let t = T::TWO;
+    Mat3([
+        [
+            T::ONE - t * (y * y + z * z),
+            t * (x * y - w * z),
+            t * (x * z + w * y),
+        ],
+        [
+            t * (x * y + w * z),
+            T::ONE - t * (x * x + z * z),
+            t * (y * z - w * x),
+        ],
+        [
+            t * (x * z - w * y),
+            t * (y * z + w * x),
+            T::ONE - t * (x * x + y * y),
+        ],
+    ])
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const TOL: f64 = 1e-12; // f64 round-off on O(1) quantities
+
+    fn v(a: f64, b: f64, c: f64) -> Vec3<f64> {
+        Vec3::new(a, b, c)
+    }
+
+    fn mat_close(a: &Mat3<f64>, b: &Mat3<f64>, tol: f64) -> bool {
+        (0..3).all(|i| (0..3).all(|j| (a.0[i][j] - b.0[i][j]).abs() < tol))
+    }
+
+    // ALGORITHM.md §12 test 1: skew identities of §1.2 and eq. 40.
+    #[test]
+    fn skew_identities() {
+        let a = v(0.3, -1.2, 2.0);
+        let b = v(-0.7, 0.4, 1.1);
+        let (sa, sb) = (a.skew(), b.skew());
+        assert!(mat_close(&sa.transpose(), &sa.scale(-1.0), TOL));
+        assert!((sa.mul_vec(&b) - a.cross(&b)).norm() < TOL);
+        assert!((sa.mul_vec(&b) + sb.mul_vec(&a)).norm() < TOL);
+        // b̃ᵀ a = a × b = ã b
+        assert!((sb.transpose().mul_vec(&a) - a.cross(&b)).norm() < TOL);
+        // −ṽṽ = |v|² I − v vᵀ
+        let lhs = sa.mul_mat(&sa).scale(-1.0);
+        let rhs = Mat3::diag(a.norm_sq()) - a.outer(&a);
+        assert!(mat_close(&lhs, &rhs, TOL));
+        // eq. 40: b̃ᵀ y = ỹ b
+        let y = v(0.1, 0.2, 9.8);
+        assert!((sb.transpose().mul_vec(&y) - y.skew().mul_vec(&b)).norm() < 1e-11);
+    }
+
+    fn rx(a: f64) -> Mat3<f64> {
+        let (s, c) = (a.sin(), a.cos());
+        Mat3([[1.0, 0.0, 0.0], [0.0, c, -s], [0.0, s, c]])
+    }
+    fn ry(a: f64) -> Mat3<f64> {
+        let (s, c) = (a.sin(), a.cos());
+        Mat3([[c, 0.0, s], [0.0, 1.0, 0.0], [-s, 0.0, c]])
+    }
+    fn rz(a: f64) -> Mat3<f64> {
+        let (s, c) = (a.sin(), a.cos());
+        Mat3([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+    }
+
+    // ALGORITHM.md §12 test 2: eq. 1 reproduces Rz Ry Rx and eqs. 2/3 invert it.
+    #[test]
+    fn euler_round_trip() {
+        for &(r, p, y) in &[
+            (0.1, -0.2, 0.3),
+            (3.0, 1.2, -2.9),
+            (-1.5, -1.4, 3.1),
+            (0.0, 0.0, 0.0),
+        ] {
+            let c = dcm_from_euler(r, p, y);
+            let reference = rz(y).mul_mat(&ry(p)).mul_mat(&rx(r));
+            assert!(mat_close(&c, &reference, TOL));
+            let (r2, p2, y2) = euler_from_dcm(&c);
+            assert!((r2 - r).abs() < 1e-9 && (p2 - p).abs() < 1e-9);
+            assert!(wrap_pi(y2 - y).abs() < 1e-9);
+            let cq = dcm_from_quat(&quat_from_euler(r, p, y));
+            assert!(mat_close(&c, &cq, 1e-12));
+        }
+        assert!(mat_close(&dcm_from_euler(0.0, 0.0, 0.0), &Mat3::identity(), 1e-15));
+    }
+
+    #[test]
+    fn non_unit_down_vector_gives_same_angles() {
+        let x = dcm_from_euler(0.4, -0.3, 0.0).row(2);
+        let (r1, p1) = roll_pitch_from_down(&x);
+        let (r2, p2) = roll_pitch_from_down(&x.scale(1.7));
+        assert!((r1 - r2).abs() < TOL && (p1 - p2).abs() < TOL);
+        assert!((r1 - 0.4).abs() < 1e-12 && (p1 + 0.3).abs() < 1e-12);
+    }
+
+    // ALGORITHM.md §12 test 6: heading wrap across ±180°.
+    #[test]
+    fn wrap_across_pi() {
+        let pi = core::f64::consts::PI;
+        assert!((wrap_pi(pi) - pi).abs() < TOL);
+        assert!((wrap_pi(-pi) - pi).abs() < TOL);
+        assert!((wrap_pi(3.0 * pi + 0.1) - (-pi + 0.1)).abs() < 1e-12);
+        let a = 179f64.to_radians();
+        let b = -179f64.to_radians();
+        assert!((wrap_pi(a - b) - (-2f64.to_radians())).abs() < 1e-12);
+        assert!((wrap_pi(b + 2f64.to_radians()) - (-177f64).to_radians()).abs() < 1e-12);
+    }
+
+    #[test]
+    fn rodrigues_matches_composition() {
+        let phi = v(0.2, -0.1, 0.4);
+        let r = rotation_exp(&phi);
+        let rt_r = r.transpose().mul_mat(&r);
+        assert!(mat_close(&rt_r, &Mat3::identity(), 1e-12));
+        // a small rotation is I + [phi×]
+        let small = v(1e-6, 2e-6, -1e-6);
+        assert!(mat_close(
+            &rotation_exp(&small),
+            &(Mat3::identity() + small.skew()),
+            1e-11
+        ));
+        // rotation about z by 90°
+        let rz90 = rotation_exp(&v(0.0, 0.0, core::f64::consts::FRAC_PI_2));
+        assert!(mat_close(&rz90, &rz(core::f64::consts::FRAC_PI_2), 1e-12));
+    }
+
+    #[test]
+    fn spd_inverse() {
+        let a = Mat3([[4.0, 1.0, 0.5], [1.0, 3.0, 0.2], [0.5, 0.2, 2.0]]);
+        let ai = a.inverse_spd().unwrap_or_else(Mat3::zero);
+        assert!(mat_close(&a.mul_mat(&ai), &Mat3::identity(), 1e-12));
+        let not_spd = Mat3([[1.0, 2.0, 0.0], [2.0, 1.0, 0.0], [0.0, 0.0, 1.0]]);
+        assert!(not_spd.inverse_spd().is_none());
+    }
+}

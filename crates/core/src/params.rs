@@ -1,0 +1,600 @@
+//! Tuning parameters, in physical units, independent of the sample rate.
+//!
+//! [`Params`] holds every parameter of ALGORITHM.md §10 with its documented
+//! default. [`Params::default()`] is [`Mode::Recommended`];
+//! [`Params::paper()`] is the paper as printed ([`Mode::Paper`]). The values
+//! are converted once, for the nominal sample period, into [`Coefficients`]
+//! when the estimator is built, and validated there ([`ParamError`]).
+
+use crate::real::Real;
+use core::fmt;
+
+const DEG: f64 = core::f64::consts::PI / 180.0;
+/// Standard gravity (m/s²), CGPM 1901.
+pub const STANDARD_GRAVITY_M_S2: f64 = 9.80665;
+
+/// Which reading of the paper a parameter set follows.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum Mode {
+    /// The equations as printed, with only the fixes needed to run at all
+    /// (ALGORITHM.md, introduction). Diverges on every scenario: kept for
+    /// regression and ablation.
+    Paper,
+    /// All resolutions R-01…R-22 applied (the default).
+    #[default]
+    Recommended,
+}
+
+impl Mode {
+    /// Lower-case name used on the command line (`paper`, `recommended`).
+    pub const fn name(self) -> &'static str {
+        match self {
+            Mode::Paper => "paper",
+            Mode::Recommended => "recommended",
+        }
+    }
+}
+
+/// Rule for the external-acceleration model gain `k_a` (eq. 28, R-14).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum KaRule {
+    /// (A) two-level: `k_a = k_a0` when acceleration is detected, `k_a0/2` otherwise.
+    TwoLevel,
+    /// (C) reset/decay: `k_a = k_a0` when detected, else half the previous value.
+    ResetDecay,
+}
+
+/// How the gyro-bias window propagates the start accelerometer sample.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum WindowPropagation {
+    /// Eq. 35/42: `U = I + Δt Σ[ω×]`, `H_b = −T_w[y0×]`; the window is abandoned
+    /// once the accumulated rotation exceeds `bias_window_max_rotation_rad`.
+    FirstOrder,
+    /// Exact per-step rotation (Rodrigues) of `v` with its Jacobian `J = ∂v/∂b`.
+    Exact,
+}
+
+/// When the gyro-bias filter is updated.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum BiasUpdate {
+    /// Once per window, at its end, when the end sample is quiet (recommended).
+    PerWindow,
+    /// Every sample inside the window with the growing length (paper).
+    PerSample,
+}
+
+/// Measurement covariance of the gyro-bias filter (eq. 44, R-19).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum BiasNoiseModel {
+    /// Eq. 44 as printed: `R_b = R_A + α·λ_b·I`.
+    Paper,
+    /// `R_b = 2R_A + T_w N_g² [y0×][y0×]ᵀ + σ_floor² I (+ α·λ_b·I)`.
+    Propagated,
+}
+
+/// Rotation step of the tilt filter's prediction (eq. 11–14).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum TiltPropagation {
+    /// Eq. 14: `A = I − Δt[ω̂×]` (first order, as printed).
+    FirstOrder,
+    /// `A = Exp(−Δt ω̂)` (Rodrigues): exact for a constant rate over the step.
+    Exact,
+}
+
+/// The yaw rate compared with the GNSS de-weighting threshold.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum YawRateSource {
+    /// The Euler yaw rate `ψ̇` of eq. 46 (default).
+    EulerRate,
+    /// The bias-corrected body z rate `|ω̂_z|`.
+    BodyZ,
+}
+
+/// The external-acceleration detector threshold `τ_a` (§4.1, R-13).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum DetectorThreshold {
+    /// `τ_a = margin + σ_a`, with `σ_a = N_a/√Δt` the per-sample accelerometer noise.
+    Auto {
+        /// Margin above the per-sample noise, m/s² (default 0.05).
+        margin_m_s2: f64,
+    },
+    /// A fixed threshold on the RMS of `|y| − g`, m/s² (vehicles: 3× idle RMS, 0.1–0.3).
+    Fixed {
+        /// Threshold, m/s².
+        threshold_m_s2: f64,
+    },
+}
+
+/// Every tuning parameter of the cascade (ALGORITHM.md §10), in physical units.
+///
+/// Build with `Params { field: value, ..Params::default() }`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Params {
+    /// Gravity magnitude `g`, m/s². Default 9.80665 (paper 9.8). Must match the
+    /// data: an error leaks into the detector statistic and into `a⁺`.
+    pub gravity_m_s2: f64,
+    /// Gyro white-noise density `N_g`, rad/s/√Hz. Default 0.01 °/s/√Hz (consumer MEMS;
+    /// ADIS16488: 0.0043). Sets `Q_G = (N_g²/Δt) I` (eq. 17) and the heading process noise.
+    pub gyro_noise_density_rad_s_sqrt_hz: f64,
+    /// Accelerometer white-noise density `N_a`, m/s²/√Hz. Default 300 µg/√Hz
+    /// (ADIS16488: 49 µg/√Hz). Sets `R_A = (N_a²/Δt) I` (eq. 23); inflate for vibration.
+    pub accel_noise_density_m_s2_sqrt_hz: f64,
+
+    // ---- tilt filter (filter 1) ----
+    /// Initial covariance of each component of the down vector `x`, dimensionless².
+    /// Default 1e−4 (≈ 0.6° 1σ); use 1e−2 for a dynamic start (§8).
+    pub tilt_init_var: f64,
+    /// External-acceleration model gain `k_a0` (eq. 7, 28), in `[0, 1)`. Default 0.3;
+    /// 0.9 doubles the roll error (§4.2).
+    pub ka0: f64,
+    /// Rule for `k_a` (eq. 28, R-14). Default [`KaRule::TwoLevel`].
+    pub ka_rule: KaRule,
+    /// Samples averaged in the innovation statistic `eᵀe` of eq. 27, 1..=16.
+    /// Default 1 (as the paper).
+    pub innovation_average_samples: usize,
+    /// Eq. 27 as printed (`+tr(R_A)`) instead of the solved sign. Default false.
+    pub adaptive_noise_literal_sign: bool,
+    /// Normalise the down vector after prediction and update. Default true.
+    pub normalize_tilt: bool,
+    /// Add the bias uncertainty to the tilt process noise, `Δt² x̃ P_b x̃ᵀ`. Default false.
+    pub tilt_bias_uncertainty: bool,
+    /// Rotation step of the tilt prediction. Default [`TiltPropagation::FirstOrder`] (eq. 14).
+    pub tilt_propagation: TiltPropagation,
+    /// Optional inflation `R1 += α λ_1 I` when acceleration is detected (§4.3), (m/s²)².
+    /// Default 0 (off: the paper does not gate filter 1 with α).
+    pub tilt_accel_inflation_m2_s4: f64,
+
+    // ---- detector ----
+    /// Detector window `T_det`, s. Default 0.25 (25 samples at 100 Hz).
+    pub detector_window_s: f64,
+    /// Detector threshold `τ_a`. Default `Auto { margin 0.05 m/s² }`.
+    pub detector_threshold: DetectorThreshold,
+    /// Hold-off `T_hold`: keep `α = 1` this long after the last detection, s. Default 0.
+    pub detector_hold_s: f64,
+
+    // ---- gyro-bias filter (filter 2) ----
+    /// Bias correlation time `τ_b` of the Gauss–Markov model (eq. 30), s:
+    /// `k_b = exp(−Δt/τ_b)`. Default `f64::INFINITY` (`k_b = 1`, random walk, R-15).
+    pub bias_correlation_time_s: f64,
+    /// Bias random walk `σ_rw`, rad/s/√s: `q_b = σ_rw² Δt` per step. Default 1e−5.
+    pub bias_random_walk_rad_s_sqrt_s: f64,
+    /// Initial bias 1σ, rad/s. Default 0.5 °/s (consumer turn-on bias; ADIS16488: 0.2 °/s).
+    pub bias_init_sigma_rad_s: f64,
+    /// Bias window length `T_b`, s. Default 1.0 (§5.4).
+    pub bias_window_s: f64,
+    /// Window propagation. Default [`WindowPropagation::Exact`].
+    pub bias_window_propagation: WindowPropagation,
+    /// `Θ_max` for first-order windows: abandon past this accumulated rotation, rad. Default 10°.
+    pub bias_window_max_rotation_rad: f64,
+    /// Update policy. Default [`BiasUpdate::PerWindow`].
+    pub bias_update: BiasUpdate,
+    /// Subtract filter 1's `a⁺` in the observation (eq. 41 as printed; R-17). Default false.
+    pub bias_subtract_accel_estimate: bool,
+    /// Measurement-noise model. Default [`BiasNoiseModel::Propagated`].
+    pub bias_noise_model: BiasNoiseModel,
+    /// Noise floor `σ_floor` of `R_b`, m/s². Default 0.02 (unmodelled vibration).
+    pub bias_noise_floor_m_s2: f64,
+    /// `λ_b` of eq. 44, (m/s²)²: `R_b += α λ_b I`. `f64::INFINITY` (default) skips
+    /// the update when acceleration is detected at the window end; paper: 1.
+    pub bias_accel_inflation_m2_s4: f64,
+
+    // ---- heading filter (filter 3) ----
+    /// GNSS horizontal velocity noise `σ_v` per axis, m/s: `R_ψ = (σ_v/v_h)²`. Default 0.05.
+    pub gnss_velocity_noise_m_s: f64,
+    /// Speed gate `v_min`: GNSS course used only at or above this horizontal speed, m/s. Default 2.
+    pub gnss_min_speed_m_s: f64,
+    /// Yaw-rate gate `r_th`, rad/s: above it `R_ψ` is multiplied by κ. Default 3 °/s.
+    pub yaw_rate_threshold_rad_s: f64,
+    /// The rate compared with `r_th`. Default [`YawRateSource::EulerRate`].
+    pub yaw_rate_source: YawRateSource,
+    /// GNSS de-weighting factor κ during fast yaw (≥ 1). Default 10.
+    pub gnss_deweight_factor: f64,
+    /// Use the optional 2-state heading filter `[ψ, b_z]` (§6). Default false.
+    pub heading_bias_state: bool,
+    /// Initial 1σ of the heading filter's residual z bias (2-state filter), rad/s.
+    /// Default 0.1 °/s.
+    pub heading_bias_init_sigma_rad_s: f64,
+    /// Random walk of the heading filter's residual z bias, rad/s/√s. Default 1e−4.
+    pub heading_bias_random_walk_rad_s_sqrt_s: f64,
+
+    // ---- time handling ----
+    /// A time step longer than this is a gap: the step is not integrated, the bias
+    /// window and detector restart, covariances are re-opened, and `GAP` is flagged, s.
+    /// Default 0.25. Must exceed 1.5× the nominal sample period.
+    pub max_gap_s: f64,
+}
+
+impl Default for Params {
+    fn default() -> Self {
+        Self::recommended()
+    }
+}
+
+impl Params {
+    /// The parameter set of a [`Mode`].
+    pub fn for_mode(mode: Mode) -> Self {
+        match mode {
+            Mode::Paper => Self::paper(),
+            Mode::Recommended => Self::recommended(),
+        }
+    }
+
+    /// [`Mode::Recommended`]: ALGORITHM.md §10 defaults, all resolutions applied.
+    pub fn recommended() -> Self {
+        Params {
+            gravity_m_s2: STANDARD_GRAVITY_M_S2,
+            gyro_noise_density_rad_s_sqrt_hz: 0.01 * DEG,
+            accel_noise_density_m_s2_sqrt_hz: 300e-6 * STANDARD_GRAVITY_M_S2,
+            tilt_init_var: 1e-4,
+            ka0: 0.3,
+            ka_rule: KaRule::TwoLevel,
+            innovation_average_samples: 1,
+            adaptive_noise_literal_sign: false,
+            normalize_tilt: true,
+            tilt_bias_uncertainty: false,
+            tilt_propagation: TiltPropagation::FirstOrder,
+            tilt_accel_inflation_m2_s4: 0.0,
+            detector_window_s: 0.25,
+            detector_threshold: DetectorThreshold::Auto { margin_m_s2: 0.05 },
+            detector_hold_s: 0.0,
+            bias_correlation_time_s: f64::INFINITY,
+            bias_random_walk_rad_s_sqrt_s: 1e-5,
+            bias_init_sigma_rad_s: 0.5 * DEG,
+            bias_window_s: 1.0,
+            bias_window_propagation: WindowPropagation::Exact,
+            bias_window_max_rotation_rad: 10.0 * DEG,
+            bias_update: BiasUpdate::PerWindow,
+            bias_subtract_accel_estimate: false,
+            bias_noise_model: BiasNoiseModel::Propagated,
+            bias_noise_floor_m_s2: 0.02,
+            bias_accel_inflation_m2_s4: f64::INFINITY,
+            gnss_velocity_noise_m_s: 0.05,
+            gnss_min_speed_m_s: 2.0,
+            yaw_rate_threshold_rad_s: 3.0 * DEG,
+            yaw_rate_source: YawRateSource::EulerRate,
+            gnss_deweight_factor: 10.0,
+            heading_bias_state: false,
+            heading_bias_init_sigma_rad_s: 0.1 * DEG,
+            heading_bias_random_walk_rad_s_sqrt_s: 1e-4,
+            max_gap_s: 0.25,
+        }
+    }
+
+    /// [`Mode::Paper`]: the equations as printed (ALGORITHM.md, "Mode::PaperLiteral").
+    ///
+    /// Only the fixes needed to run at all: frames and sign, eq. 1 and 2
+    /// typos, bias-corrected gyro in filter 1, `L_b` in samples
+    /// and the window logic of R-20 with per-sample updates. Everything else
+    /// is literal: eq. 27 with `+tr(R_A)` (clamped at 0), k_a rule (A), eq. 41 with
+    /// `a⁺`, first-order U, `R_b = R_A + α I`, no normalisation, g = 9.8.
+    pub fn paper() -> Self {
+        Params {
+            gravity_m_s2: 9.8,
+            adaptive_noise_literal_sign: true,
+            normalize_tilt: false,
+            bias_window_propagation: WindowPropagation::FirstOrder,
+            bias_update: BiasUpdate::PerSample,
+            bias_subtract_accel_estimate: true,
+            bias_noise_model: BiasNoiseModel::Paper,
+            bias_noise_floor_m_s2: 0.0,
+            bias_accel_inflation_m2_s4: 1.0,
+            ..Self::recommended()
+        }
+    }
+}
+
+/// A parameter outside its allowed range, named.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ParamError {
+    /// The offending field of [`Params`] (or `sample_period_s`).
+    pub field: &'static str,
+    /// Its value (as f64; enums and counts converted).
+    pub value: f64,
+    /// The allowed range, in words.
+    pub allowed: &'static str,
+}
+
+impl fmt::Display for ParamError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(
+            f,
+            "parameter `{}` = {} is out of range: allowed {}",
+            self.field, self.value, self.allowed
+        )
+    }
+}
+
+impl core::error::Error for ParamError {}
+
+/// Capacity of the detector ring buffer (blocks of samples); longer windows are
+/// summed in blocks of several samples so the state stays small (§4.1, §12).
+pub const DETECTOR_CAPACITY: usize = 64;
+/// Capacity of the innovation-averaging buffer.
+pub const INNOVATION_CAPACITY: usize = 16;
+
+/// Parameters converted for a nominal sample period (the VQF "coefficients").
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Coefficients<T> {
+    /// Nominal sample period Δt, s.
+    pub dt: T,
+    /// Gravity, m/s².
+    pub g: T,
+    /// `N_g²`, (rad/s)²/Hz: `Q_G·Δt`.
+    pub gyro_psd: T,
+    /// Per-sample gyro variance `σ_g² = N_g²/Δt`, (rad/s)².
+    pub gyro_var: T,
+    /// Per-sample accelerometer variance `σ_a² = N_a²/Δt`, (m/s²)² (`R_A = σ_a² I`).
+    pub accel_var: T,
+    /// Detector threshold `τ_a`, m/s².
+    pub detector_threshold: T,
+    /// Samples per detector block.
+    pub detector_block: usize,
+    /// Blocks in the detector window.
+    pub detector_blocks: usize,
+    /// Hold-off, s.
+    pub detector_hold_s: f64,
+    /// Bias window length, samples (`N_b`).
+    pub bias_window_samples: usize,
+    /// Bias random-walk PSD `σ_rw²`, (rad/s)²/s.
+    pub bias_rw_psd: T,
+    /// `1/τ_b`, 1/s (0 for a random walk).
+    pub bias_inv_tau: T,
+    /// Initial bias variance, (rad/s)².
+    pub bias_init_var: T,
+    /// `Θ_max`, rad.
+    pub bias_max_rotation: T,
+    /// `σ_floor²`, (m/s²)².
+    pub bias_floor_var: T,
+    /// `λ_b`, (m/s²)² (infinite: skip).
+    pub bias_accel_inflation: T,
+    /// `σ_v²`, (m/s)².
+    pub gnss_vel_var: T,
+    /// `v_min`, m/s.
+    pub gnss_min_speed: T,
+    /// `r_th`, rad/s.
+    pub yaw_rate_threshold: T,
+    /// κ.
+    pub gnss_deweight: T,
+    /// Initial variance of the heading-filter z bias, (rad/s)².
+    pub heading_bias_init_var: T,
+    /// PSD of the heading-filter z-bias random walk, (rad/s)²/s.
+    pub heading_bias_rw_psd: T,
+    /// `k_a0`.
+    pub ka0: T,
+    /// Initial tilt variance.
+    pub tilt_init_var: T,
+    /// `λ_1`, (m/s²)².
+    pub tilt_accel_inflation: T,
+    /// Innovation-averaging length.
+    pub innovation_average: usize,
+    /// Gap threshold, s.
+    pub max_gap_s: f64,
+}
+
+fn check(field: &'static str, value: f64, ok: bool, allowed: &'static str) -> Result<(), ParamError> {
+    if ok {
+        Ok(())
+    } else {
+        Err(ParamError {
+            field,
+            value,
+            allowed,
+        })
+    }
+}
+
+fn positive(field: &'static str, v: f64) -> Result<(), ParamError> {
+    check(field, v, v.is_finite() && v > 0.0, "a finite value > 0")
+}
+
+fn non_negative(field: &'static str, v: f64) -> Result<(), ParamError> {
+    check(field, v, v.is_finite() && v >= 0.0, "a finite value >= 0")
+}
+
+fn round_samples(t: f64, dt: f64) -> usize {
+    let n = libm::round(t / dt);
+    if n < 1.0 {
+        1
+    } else {
+        n as usize
+    }
+}
+
+impl Params {
+    /// Validate every field and convert for the nominal sample period `dt_s`.
+    pub fn coefficients<T: Real>(&self, dt_s: f64) -> Result<Coefficients<T>, ParamError> {
+        positive("sample_period_s", dt_s)?;
+        check("sample_period_s", dt_s, dt_s <= 1.0, "(0, 1] s")?;
+        check(
+            "gravity_m_s2",
+            self.gravity_m_s2,
+            self.gravity_m_s2.is_finite() && (1.0..=30.0).contains(&self.gravity_m_s2),
+            "[1, 30] m/s^2",
+        )?;
+        positive(
+            "gyro_noise_density_rad_s_sqrt_hz",
+            self.gyro_noise_density_rad_s_sqrt_hz,
+        )?;
+        positive(
+            "accel_noise_density_m_s2_sqrt_hz",
+            self.accel_noise_density_m_s2_sqrt_hz,
+        )?;
+        positive("tilt_init_var", self.tilt_init_var)?;
+        check("tilt_init_var", self.tilt_init_var, self.tilt_init_var <= 10.0, "(0, 10]")?;
+        check(
+            "ka0",
+            self.ka0,
+            self.ka0.is_finite() && (0.0..1.0).contains(&self.ka0),
+            "[0, 1)",
+        )?;
+        check(
+            "innovation_average_samples",
+            self.innovation_average_samples as f64,
+            (1..=INNOVATION_CAPACITY).contains(&self.innovation_average_samples),
+            "1..=16",
+        )?;
+        non_negative("tilt_accel_inflation_m2_s4", self.tilt_accel_inflation_m2_s4)?;
+        positive("detector_window_s", self.detector_window_s)?;
+        check(
+            "detector_window_s",
+            self.detector_window_s,
+            self.detector_window_s <= 10.0,
+            "(0, 10] s",
+        )?;
+        let sigma_a = self.accel_noise_density_m_s2_sqrt_hz / libm::sqrt(dt_s);
+        let tau = match self.detector_threshold {
+            DetectorThreshold::Auto { margin_m_s2 } => {
+                non_negative("detector_threshold.margin_m_s2", margin_m_s2)?;
+                margin_m_s2 + sigma_a
+            }
+            DetectorThreshold::Fixed { threshold_m_s2 } => {
+                positive("detector_threshold.threshold_m_s2", threshold_m_s2)?;
+                threshold_m_s2
+            }
+        };
+        non_negative("detector_hold_s", self.detector_hold_s)?;
+        check(
+            "bias_correlation_time_s",
+            self.bias_correlation_time_s,
+            self.bias_correlation_time_s > 0.0 && !self.bias_correlation_time_s.is_nan(),
+            "> 0 s (infinity for a random walk)",
+        )?;
+        non_negative(
+            "bias_random_walk_rad_s_sqrt_s",
+            self.bias_random_walk_rad_s_sqrt_s,
+        )?;
+        positive("bias_init_sigma_rad_s", self.bias_init_sigma_rad_s)?;
+        positive("bias_window_s", self.bias_window_s)?;
+        check(
+            "bias_window_s",
+            self.bias_window_s,
+            self.bias_window_s >= 2.0 * dt_s && self.bias_window_s <= 60.0,
+            "[2 sample periods, 60 s]",
+        )?;
+        positive(
+            "bias_window_max_rotation_rad",
+            self.bias_window_max_rotation_rad,
+        )?;
+        non_negative("bias_noise_floor_m_s2", self.bias_noise_floor_m_s2)?;
+        check(
+            "bias_accel_inflation_m2_s4",
+            self.bias_accel_inflation_m2_s4,
+            self.bias_accel_inflation_m2_s4 >= 0.0,
+            ">= 0 (m/s^2)^2, infinity to skip",
+        )?;
+        positive("gnss_velocity_noise_m_s", self.gnss_velocity_noise_m_s)?;
+        positive("gnss_min_speed_m_s", self.gnss_min_speed_m_s)?;
+        non_negative("yaw_rate_threshold_rad_s", self.yaw_rate_threshold_rad_s)?;
+        check(
+            "gnss_deweight_factor",
+            self.gnss_deweight_factor,
+            self.gnss_deweight_factor.is_finite() && self.gnss_deweight_factor >= 1.0,
+            "a finite value >= 1",
+        )?;
+        positive(
+            "heading_bias_init_sigma_rad_s",
+            self.heading_bias_init_sigma_rad_s,
+        )?;
+        non_negative(
+            "heading_bias_random_walk_rad_s_sqrt_s",
+            self.heading_bias_random_walk_rad_s_sqrt_s,
+        )?;
+        check(
+            "max_gap_s",
+            self.max_gap_s,
+            self.max_gap_s.is_finite() && self.max_gap_s > 1.5 * dt_s,
+            "> 1.5 x sample_period_s",
+        )?;
+
+        let det_samples = round_samples(self.detector_window_s, dt_s);
+        let block = det_samples.div_ceil(DETECTOR_CAPACITY);
+        let blocks = round_samples(det_samples as f64, block as f64).min(DETECTOR_CAPACITY);
+        let t = T::from_f64;
+        Ok(Coefficients {
+            dt: t(dt_s),
+            g: t(self.gravity_m_s2),
+            gyro_psd: t(self.gyro_noise_density_rad_s_sqrt_hz * self.gyro_noise_density_rad_s_sqrt_hz),
+            gyro_var: t(self.gyro_noise_density_rad_s_sqrt_hz * self.gyro_noise_density_rad_s_sqrt_hz
+                / dt_s),
+            accel_var: t(sigma_a * sigma_a),
+            detector_threshold: t(tau),
+            detector_block: block,
+            detector_blocks: blocks,
+            detector_hold_s: self.detector_hold_s,
+            bias_window_samples: round_samples(self.bias_window_s, dt_s),
+            bias_rw_psd: t(self.bias_random_walk_rad_s_sqrt_s * self.bias_random_walk_rad_s_sqrt_s),
+            bias_inv_tau: t(if self.bias_correlation_time_s.is_infinite() {
+                0.0
+            } else {
+                1.0 / self.bias_correlation_time_s
+            }),
+            bias_init_var: t(self.bias_init_sigma_rad_s * self.bias_init_sigma_rad_s),
+            bias_max_rotation: t(self.bias_window_max_rotation_rad),
+            bias_floor_var: t(self.bias_noise_floor_m_s2 * self.bias_noise_floor_m_s2),
+            bias_accel_inflation: t(self.bias_accel_inflation_m2_s4),
+            gnss_vel_var: t(self.gnss_velocity_noise_m_s * self.gnss_velocity_noise_m_s),
+            gnss_min_speed: t(self.gnss_min_speed_m_s),
+            yaw_rate_threshold: t(self.yaw_rate_threshold_rad_s),
+            gnss_deweight: t(self.gnss_deweight_factor),
+            heading_bias_init_var: t(self.heading_bias_init_sigma_rad_s
+                * self.heading_bias_init_sigma_rad_s),
+            heading_bias_rw_psd: t(self.heading_bias_random_walk_rad_s_sqrt_s
+                * self.heading_bias_random_walk_rad_s_sqrt_s),
+            ka0: t(self.ka0),
+            tilt_init_var: t(self.tilt_init_var),
+            tilt_accel_inflation: t(self.tilt_accel_inflation_m2_s4),
+            innovation_average: self.innovation_average_samples,
+            max_gap_s: self.max_gap_s,
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::string::ToString;
+
+    #[test]
+    fn defaults_match_spec_table() {
+        let c: Coefficients<f64> = Params::default().coefficients(0.01).unwrap_or_else(|e| panic!("{e}"));
+        // σ_a = 300 µg/√Hz / √0.01 s = 0.0294 m/s² (SCENARIO.md §5.1)
+        assert!((c.accel_var.sqrt() - 0.02942).abs() < 1e-4);
+        // σ_g = 0.01 °/s/√Hz / √0.01 s = 0.1 °/s
+        assert!((c.gyro_var.sqrt().to_degrees() - 0.1).abs() < 1e-9);
+        // τ_a = 0.05 + σ_a
+        assert!((c.detector_threshold - 0.0794).abs() < 1e-3);
+        assert_eq!(c.detector_block * c.detector_blocks, 25);
+        assert_eq!(c.bias_window_samples, 100);
+        assert_eq!(c.bias_inv_tau, 0.0);
+    }
+
+    #[test]
+    fn long_detector_windows_use_blocks() {
+        let p = Params {
+            detector_window_s: 0.25,
+            ..Params::default()
+        };
+        let c: Coefficients<f64> = p.coefficients(0.001).unwrap_or_else(|e| panic!("{e}"));
+        assert!(c.detector_blocks <= DETECTOR_CAPACITY);
+        let n = c.detector_block * c.detector_blocks;
+        assert!((248..=252).contains(&n), "{n}");
+    }
+
+    #[test]
+    fn errors_name_the_field() {
+        let p = Params {
+            ka0: 1.5,
+            ..Params::default()
+        };
+        let e = p.coefficients::<f64>(0.01).err();
+        assert_eq!(e.map(|e| e.field), Some("ka0"));
+        let e = Params::default().coefficients::<f64>(-1.0).err();
+        assert_eq!(e.map(|e| e.field), Some("sample_period_s"));
+        let p = Params {
+            max_gap_s: 0.01,
+            ..Params::default()
+        };
+        let e = p.coefficients::<f64>(0.01).err();
+        assert!(e.is_some_and(|e| e.to_string().contains("max_gap_s")));
+    }
+}

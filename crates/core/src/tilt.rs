@@ -1,0 +1,285 @@
+//! Filter 1: the adaptive tilt Kalman filter (ALGORITHM.md §3).
+//!
+//! State: `x = Cᵀe3 = [C31, C32, C33]ᵀ`, the unit down vector in the sensor
+//! frame (eq. 10), with covariance `P1`. Roll and pitch follow from eq. 2–3.
+//! The measurement is the gravity-reading accelerometer `y = −f` minus the
+//! predicted external acceleration `k_a a⁺` (eq. 20), with a measurement
+//! covariance that adapts to the innovation (eq. 25–27).
+
+use crate::math::{rotation_exp, Mat3, Vec3};
+use crate::params::{Coefficients, Params, TiltPropagation, INNOVATION_CAPACITY};
+use crate::real::Real;
+
+/// Smallest diagonal element kept in a covariance (§12).
+const COV_FLOOR: f64 = 1e-15;
+
+/// Plain-data state of the tilt filter.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct TiltState<T> {
+    /// Posterior down vector `x⁺` in the sensor frame.
+    pub down: Vec3<T>,
+    /// Its covariance `P1⁺`.
+    pub cov: Mat3<T>,
+    /// Posterior external acceleration `a⁺ = y − g x⁺` (eq. 29), paper sign, m/s².
+    pub accel_ext_m_s2: Vec3<T>,
+    /// Last adaptive noise `S_t` (eq. 27), (m/s²)².
+    pub adaptive_noise: T,
+    /// Last innovation `e = z − g x⁻`, m/s².
+    pub innovation_m_s2: Vec3<T>,
+    /// Ring of recent `eᵀe` for the optional averaging.
+    pub innovation_sq_ring: [T; INNOVATION_CAPACITY],
+    /// Entries used in the ring.
+    pub innovation_sq_filled: usize,
+    /// Next ring slot.
+    pub innovation_sq_head: usize,
+}
+
+impl<T: Real> TiltState<T> {
+    /// Level (`x = e3`) with the initial covariance.
+    pub fn new(init_var: T) -> Self {
+        TiltState {
+            down: Vec3::e3(),
+            cov: Mat3::diag(init_var),
+            accel_ext_m_s2: Vec3::zero(),
+            adaptive_noise: T::ZERO,
+            innovation_m_s2: Vec3::zero(),
+            innovation_sq_ring: [T::ZERO; INNOVATION_CAPACITY],
+            innovation_sq_filled: 0,
+            innovation_sq_head: 0,
+        }
+    }
+}
+
+/// The tilt filter.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct TiltFilter<T> {
+    state: TiltState<T>,
+}
+
+impl<T: Real> TiltFilter<T> {
+    /// A level filter with `P1_0` from the coefficients.
+    pub fn new(c: &Coefficients<T>) -> Self {
+        TiltFilter {
+            state: TiltState::new(c.tilt_init_var),
+        }
+    }
+
+    /// Plain-data state.
+    pub fn state(&self) -> &TiltState<T> {
+        &self.state
+    }
+
+    /// Replace the state.
+    pub fn set_state(&mut self, s: TiltState<T>) {
+        self.state = s;
+    }
+
+    /// Initialise from one gravity reading: `x⁺_0 = y/|y|`, `P1_0`, `a⁺_0 = 0` (§8).
+    pub fn initialise(&mut self, c: &Coefficients<T>, y: &Vec3<T>) {
+        self.state = TiltState::new(c.tilt_init_var);
+        self.state.down = y.normalized();
+    }
+
+    /// Re-open the covariance (after a gap) without moving the state.
+    pub fn reopen(&mut self, c: &Coefficients<T>) {
+        self.state.cov = self.state.cov + Mat3::diag(c.tilt_init_var);
+    }
+
+    /// Prediction, eqs. 13–17, with the bias-corrected rate `ω̂ = ω_G − b̂`
+    /// over the step `dt` (s). `bias_cov` is `P_b` for the optional R-07 term.
+    pub fn predict(
+        &mut self,
+        p: &Params,
+        c: &Coefficients<T>,
+        w_hat: &Vec3<T>,
+        dt: T,
+        bias_cov: &Mat3<T>,
+    ) {
+        let s = &mut self.state;
+        // eq. 14: A = I − Δt[ω̂×]; exact variant: A = Exp(−Δt ω̂).
+        let a = match p.tilt_propagation {
+            TiltPropagation::FirstOrder => Mat3::identity() - w_hat.skew().scale(dt),
+            TiltPropagation::Exact => rotation_exp(&w_hat.scale(-dt)),
+        };
+        // eq. 17: Q = −Δt² x̃ Q_G x̃ = Δt² σ_g² (|x|² I − x xᵀ), σ_g² = N_g²/Δt.
+        let x = s.down;
+        let xs = x.skew();
+        let mut q = xs.congruence(&Mat3::diag(c.gyro_psd * dt));
+        if p.tilt_bias_uncertainty {
+            // + Δt² x̃ P_b x̃ᵀ
+            q = q + xs.congruence(&bias_cov.scale(dt * dt));
+        }
+        let mut xm = a.mul_vec(&x);
+        if p.normalize_tilt {
+            xm = xm.normalized();
+        }
+        s.down = xm;
+        s.cov = (a.congruence(&s.cov) + q).condition_covariance(T::from_f64(COV_FLOOR));
+    }
+
+    /// Update, eqs. 20–29, with the gravity reading `y` (m/s²), the model gain `k_a`
+    /// (eq. 28) and the detector flag (for the optional α inflation). Returns
+    /// `false` (and leaves the prior) if the innovation covariance is not SPD.
+    pub fn update(
+        &mut self,
+        p: &Params,
+        c: &Coefficients<T>,
+        y: &Vec3<T>,
+        ka: T,
+        accel_detected: bool,
+    ) -> bool {
+        let s = &mut self.state;
+        let g = c.g;
+        let three = T::from_f64(3.0);
+        // eq. 20: z = y − k_a a⁺_{t−1}
+        let z = *y - s.accel_ext_m_s2.scale(ka);
+        // innovation e = z − H x⁻, H = g I (eq. 21)
+        let e = z - s.down.scale(g);
+        s.innovation_m_s2 = e;
+
+        // average eᵀe over the last N_S samples.
+        let ee = e.norm_sq();
+        let n_avg = c.innovation_average.clamp(1, INNOVATION_CAPACITY);
+        s.innovation_sq_ring[s.innovation_sq_head] = ee;
+        s.innovation_sq_head = (s.innovation_sq_head + 1) % n_avg;
+        if s.innovation_sq_filled < n_avg {
+            s.innovation_sq_filled += 1;
+        }
+        let mut ee_avg = T::ZERO;
+        for v in s.innovation_sq_ring.iter().take(s.innovation_sq_filled) {
+            ee_avg += *v;
+        }
+        ee_avg /= T::from_f64(s.innovation_sq_filled as f64);
+
+        // eq. 26–27: S = (eᵀe − g² tr P1⁻ − tr R_A)/3 (R-09 sign), clamped ≥ 0.
+        let tr_hph = g * g * s.cov.trace();
+        let tr_ra = three * c.accel_var;
+        let s_raw = if p.adaptive_noise_literal_sign {
+            (ee_avg - tr_hph + tr_ra) / three // as printed
+        } else {
+            (ee_avg - tr_hph - tr_ra) / three
+        };
+        s.adaptive_noise = s_raw.max(T::ZERO);
+        // eq. 23 with R_acc = S I (eq. 25), optional α inflation (§4.3).
+        let mut r1 = c.accel_var + s.adaptive_noise;
+        if accel_detected {
+            r1 += c.tilt_accel_inflation;
+        }
+        let r1m = Mat3::diag(r1);
+        // Sm = g² P1⁻ + R1, K = g P1⁻ Sm⁻¹
+        let sm = s.cov.scale(g * g) + r1m;
+        let Some(sm_inv) = sm.inverse_spd() else {
+            return false;
+        };
+        let k = s.cov.scale(g).mul_mat(&sm_inv);
+        let mut xp = s.down + k.mul_vec(&e);
+        // Joseph form: P⁺ = (I − gK) P⁻ (I − gK)ᵀ + K R1 Kᵀ
+        let ikh = Mat3::identity() - k.scale(g);
+        let cov = ikh.congruence(&s.cov) + k.congruence(&r1m);
+        if p.normalize_tilt {
+            xp = xp.normalized();
+        }
+        if !xp.is_finite() || !cov.is_finite() {
+            return false;
+        }
+        s.down = xp;
+        s.cov = cov.condition_covariance(T::from_f64(COV_FLOOR));
+        // eq. 29: a⁺ = y − g x⁺
+        s.accel_ext_m_s2 = *y - s.down.scale(g);
+        true
+    }
+
+    /// Posterior down vector `x⁺` (unit in Recommended mode).
+    pub fn down(&self) -> Vec3<T> {
+        self.state.down
+    }
+
+    /// Roll and pitch (rad) with their 1σ (rad), by first-order propagation of `P1`.
+    pub fn roll_pitch_with_sigma(&self) -> ((T, T), (T, T)) {
+        let x = self.state.down;
+        let (roll, pitch) = crate::math::roll_pitch_from_down(&x);
+        let (x1, x2, x3) = (x.0[0], x.0[1], x.0[2]);
+        let h2 = x2 * x2 + x3 * x3;
+        let tiny = T::from_f64(1e-30);
+        let h = h2.sqrt().max(tiny);
+        let r2 = (x1 * x1 + h2).max(tiny);
+        let h2s = h2.max(tiny);
+        // ∂φ/∂x and ∂θ/∂x of eq. 2–3.
+        let jr = Vec3::new(T::ZERO, x3 / h2s, -x2 / h2s);
+        let jp = Vec3::new(-h / r2, x1 * x2 / (h * r2), x1 * x3 / (h * r2));
+        let p = &self.state.cov;
+        let var_r = jr.dot(&p.mul_vec(&jr)).max(T::ZERO);
+        let var_p = jp.dot(&p.mul_vec(&jp)).max(T::ZERO);
+        ((roll, pitch), (var_r.sqrt(), var_p.sqrt()))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::math::dcm_from_euler;
+
+    fn setup() -> (Params, Coefficients<f64>) {
+        let p = Params::default();
+        let c = p.coefficients(0.01).unwrap_or_else(|e| panic!("{e}"));
+        (p, c)
+    }
+
+    // ALGORITHM.md §12 test 3: Q of eq. 17 is PSD with its null space along x.
+    #[test]
+    fn process_noise_is_psd_with_null_space_along_x() {
+        let x = Vec3::new(0.2, -0.3, 0.9).normalized();
+        let xs = x.skew();
+        let q = xs.mul_mat(&Mat3::diag(1e-6)).mul_mat(&xs).scale(-1.0);
+        assert!(q.mul_vec(&x).norm() < 1e-18);
+        for v in [
+            Vec3::new(1.0, 0.0, 0.0),
+            Vec3::new(0.3, 1.0, -0.2),
+            Vec3::new(-1.0, 2.0, 0.5),
+        ] {
+            assert!(v.dot(&q.mul_vec(&v)) >= -1e-20);
+        }
+        // equals Δt² σ_g² (|x|² I − x xᵀ)
+        let reference = Mat3::diag(1e-6 * x.norm_sq()) - x.outer(&x).scale(1e-6);
+        for i in 0..3 {
+            for j in 0..3 {
+                assert!((q.0[i][j] - reference.0[i][j]).abs() < 1e-18);
+            }
+        }
+    }
+
+    // ALGORITHM.md §12 test 5 (first part): pure rotation about body x at 5 °/s.
+    #[test]
+    fn tracks_pure_roll_rotation() {
+        let (p, c) = setup();
+        let mut f = TiltFilter::new(&c);
+        let rate = 5f64.to_radians();
+        let w = Vec3::new(rate, 0.0, 0.0);
+        let g = c.g;
+        f.initialise(&c, &Vec3::new(0.0, 0.0, g));
+        let dt = 0.01;
+        for k in 1..=600 {
+            let roll = rate * k as f64 * dt;
+            let y = dcm_from_euler(roll, 0.0, 0.0).row(2).scale(g);
+            f.predict(&p, &c, &w, dt, &Mat3::zero());
+            assert!(f.update(&p, &c, &y, 0.15, false));
+        }
+        let ((roll, pitch), (sr, sp)) = f.roll_pitch_with_sigma();
+        assert!((roll - 30f64.to_radians()).abs() < 0.05f64.to_radians());
+        assert!(pitch.abs() < 0.05f64.to_radians());
+        assert!(sr > 0.0 && sp > 0.0 && sr < 0.01);
+    }
+
+    #[test]
+    fn static_converges_to_measured_gravity() {
+        let (p, c) = setup();
+        let mut f = TiltFilter::new(&c);
+        let y = Vec3::new(0.5, -1.0, 9.7);
+        f.initialise(&c, &Vec3::new(0.0, 0.0, 9.8));
+        for _ in 0..3000 {
+            f.predict(&p, &c, &Vec3::zero(), 0.01, &Mat3::zero());
+            f.update(&p, &c, &y, 0.15, false);
+        }
+        assert!((f.down() - y.normalized()).norm() < 1e-4);
+    }
+}
