@@ -1,0 +1,93 @@
+//! Rotation helpers for the conventions of the project.
+//!
+//! NED navigation frame, sensor→NED rotation `C = Rz(yaw)·Ry(pitch)·Rx(roll)`, Hamilton
+//! quaternion `[w, x, y, z]` with `v_ned = R(q)·v_sensor`. All angles in radians.
+
+/// Unit quaternion `q / |q|`; `None` if any component is non-finite or the norm is ~0.
+pub fn normalize_quat(q: [f64; 4]) -> Option<[f64; 4]> {
+    if q.iter().any(|c| !c.is_finite()) {
+        return None;
+    }
+    let n = q.iter().map(|c| c * c).sum::<f64>().sqrt();
+    if n < 1e-12 {
+        return None;
+    }
+    Some([q[0] / n, q[1] / n, q[2] / n, q[3] / n])
+}
+
+/// Rotation matrix `R(q)` (sensor→NED, row-major) of a Hamilton quaternion `[w, x, y, z]`.
+/// The quaternion is normalised first; `None` if it is invalid (see [`normalize_quat`]).
+pub fn quat_to_matrix(q: [f64; 4]) -> Option<[[f64; 3]; 3]> {
+    let [w, x, y, z] = normalize_quat(q)?;
+    Some([
+        [
+            w * w + x * x - y * y - z * z,
+            2.0 * (x * y - w * z),
+            2.0 * (x * z + w * y),
+        ],
+        [
+            2.0 * (x * y + w * z),
+            w * w - x * x + y * y - z * z,
+            2.0 * (y * z - w * x),
+        ],
+        [
+            2.0 * (x * z - w * y),
+            2.0 * (y * z + w * x),
+            w * w - x * x - y * y + z * z,
+        ],
+    ])
+}
+
+/// ZYX Euler angles `[roll, pitch, yaw]` in radians of the rotation `R(q)`, such that
+/// `R(q) = Rz(yaw)·Ry(pitch)·Rx(roll)`; roll and yaw in (−π, π], pitch in [−π/2, π/2].
+pub fn quat_to_euler_zyx(q: [f64; 4]) -> Option<[f64; 3]> {
+    let r = quat_to_matrix(q)?;
+    let roll = r[2][1].atan2(r[2][2]);
+    let pitch = -(r[2][0].clamp(-1.0, 1.0)).asin();
+    let yaw = r[1][0].atan2(r[0][0]);
+    Some([
+        crate::stats::wrap_pi(roll),
+        pitch,
+        crate::stats::wrap_pi(yaw),
+    ])
+}
+
+/// Unit "down" vector of the NED frame expressed in the sensor frame,
+/// `d = R(q)ᵀ·[0, 0, 1]` (the gravity direction in sensor axes).
+pub fn down_in_sensor_from_quat(q: [f64; 4]) -> Option<[f64; 3]> {
+    let r = quat_to_matrix(q)?;
+    Some([r[2][0], r[2][1], r[2][2]])
+}
+
+/// Unit down vector in the sensor frame from roll and pitch in radians:
+/// `Cᵀ·[0, 0, 1] = [−sin θ, sin φ cos θ, cos φ cos θ]` (independent of yaw).
+pub fn down_in_sensor_from_roll_pitch(roll: f64, pitch: f64) -> [f64; 3] {
+    [
+        -pitch.sin(),
+        roll.sin() * pitch.cos(),
+        roll.cos() * pitch.cos(),
+    ]
+}
+
+/// Angle in radians, in [0, π], between two 3-vectors (they need not be unit vectors),
+/// computed as `atan2(|a×b|, a·b)` (equal to `acos(â·b̂)` but accurate at small angles).
+/// NaN if either vector is zero or non-finite.
+pub fn angle_between(a: [f64; 3], b: [f64; 3]) -> f64 {
+    let na = norm3(a);
+    let nb = norm3(b);
+    if !(na.is_finite() && nb.is_finite()) || na == 0.0 || nb == 0.0 {
+        return f64::NAN;
+    }
+    let c = [
+        a[1] * b[2] - a[2] * b[1],
+        a[2] * b[0] - a[0] * b[2],
+        a[0] * b[1] - a[1] * b[0],
+    ];
+    let dot = a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+    norm3(c).atan2(dot)
+}
+
+/// Euclidean norm of a 3-vector.
+pub fn norm3(v: [f64; 3]) -> f64 {
+    (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt()
+}
