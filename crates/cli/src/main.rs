@@ -1,1 +1,212 @@
-fn main() {}
+//! `cascade-ahrs`: the command line of the cascade attitude estimator.
+
+mod commands;
+mod demo;
+mod figures;
+mod logs;
+mod output;
+mod params_file;
+mod progress;
+mod replay;
+mod simrun;
+
+use anyhow::{Context, Result};
+use cascade_ahrs::Mode;
+use cascade_ahrs_sim::{simulate, write_recording, Profile, Scenario, SimConfig};
+use clap::{Parser, Subcommand};
+use std::path::PathBuf;
+
+#[derive(Parser)]
+#[command(
+    name = "cascade-ahrs",
+    version,
+    about = "Cascade-of-Kalman-filters attitude estimator: roll, pitch, heading and gyro bias from gyro, accelerometer and GNSS velocity"
+)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Reproduce the paper's simulation tables (S2, paper-like and consumer profiles, seeds 1-3, both modes)
+    Demo {
+        /// Seeds to run
+        #[arg(long, value_delimiter = ',', default_value = "1,2,3")]
+        seeds: Vec<u64>,
+        /// Sensor profiles to run (consumer, adis16488, paper)
+        #[arg(long, value_delimiter = ',', default_value = "paper,consumer")]
+        profiles: Vec<Profile>,
+        /// Scenario (s2, s1, vehicle)
+        #[arg(long, default_value = "s2")]
+        scenario: Scenario,
+        /// Print every figure of the tables as JSON instead of tables
+        #[arg(long)]
+        json: bool,
+        /// Write estimate CSVs and SVG figures into this folder
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
+    /// Run the estimator over a recording or a user log and write the estimate CSV
+    Run {
+        /// Recording folder (imu.csv, gnss.csv, truth.csv, meta.json; plain or .csv.gz)
+        recording: Option<PathBuf>,
+        /// IMU file (recording layout, or a user CSV described by --layout)
+        #[arg(long)]
+        imu: Option<PathBuf>,
+        /// GNSS file (recording layout)
+        #[arg(long)]
+        gnss: Option<PathBuf>,
+        /// TOML description of a user CSV (see `crates/io/examples/*.toml`)
+        #[arg(long)]
+        layout: Option<PathBuf>,
+        /// Sensor-to-body mount preset for recording-layout data (identity, z_up_to_frd, rfu_to_frd)
+        #[arg(long)]
+        mount: Option<String>,
+        /// Parameter file (see `cascade-ahrs params`)
+        #[arg(long)]
+        params: Option<PathBuf>,
+        /// Mode: recommended or paper
+        #[arg(long, default_value = "recommended", value_parser = parse_mode)]
+        mode: Mode,
+        /// Estimate CSV to write (.csv or .csv.gz)
+        #[arg(long)]
+        out: PathBuf,
+    },
+    /// Score the estimator against truth.csv on one or more recordings (or folders of them)
+    Eval {
+        /// Recording folders, or folders holding recordings
+        #[arg(required = true)]
+        recordings: Vec<PathBuf>,
+        /// Score this estimate CSV instead of running the estimator (one recording)
+        #[arg(long)]
+        est: Option<PathBuf>,
+        /// Print one JSON object per recording
+        #[arg(long)]
+        json: bool,
+        /// Write SVG figures into this folder
+        #[arg(long)]
+        plot: Option<PathBuf>,
+        /// Sensor-to-body mount preset (makes roll/pitch of a non-FRD sensor meaningful)
+        #[arg(long)]
+        mount: Option<String>,
+        /// Parameter file (see `cascade-ahrs params`)
+        #[arg(long)]
+        params: Option<PathBuf>,
+        /// Mode: recommended or paper
+        #[arg(long, default_value = "recommended", value_parser = parse_mode)]
+        mode: Mode,
+    },
+    /// Print the default parameter file (every field with meaning, unit and default)
+    Params {
+        /// Mode whose defaults to print: recommended or paper
+        #[arg(long, default_value = "recommended", value_parser = parse_mode)]
+        mode: Mode,
+    },
+    /// Simulate a scenario and write it in the layout of ../shared/data (imu.csv, gnss.csv, truth.csv, meta.json)
+    Simulate {
+        /// Scenario (s2, s1, vehicle)
+        #[arg(long, default_value = "s2")]
+        scenario: Scenario,
+        /// Sensor profile (consumer, adis16488, paper)
+        #[arg(long, default_value = "consumer")]
+        profile: Profile,
+        /// Random seed
+        #[arg(long, default_value_t = 1)]
+        seed: u64,
+        /// Output folder
+        #[arg(long)]
+        out: PathBuf,
+    },
+}
+
+fn parse_mode(s: &str) -> Result<Mode, String> {
+    match s {
+        "recommended" => Ok(Mode::Recommended),
+        "paper" => Ok(Mode::Paper),
+        other => Err(format!(
+            "unknown mode `{other}`: expected recommended or paper"
+        )),
+    }
+}
+
+fn main() -> Result<()> {
+    let cli = Cli::parse();
+    match cli.command {
+        Command::Run {
+            recording,
+            imu,
+            gnss,
+            layout,
+            mount,
+            params,
+            mode,
+            out,
+        } => {
+            let p = commands::params(mode, params.as_deref())?;
+            let src = logs::Source {
+                recording,
+                imu,
+                gnss,
+                layout,
+                mount,
+            };
+            commands::run(&src, p, &out)
+        }
+        Command::Eval {
+            recordings,
+            est,
+            json,
+            plot,
+            mount,
+            params,
+            mode,
+        } => {
+            let p = commands::params(mode, params.as_deref())?;
+            commands::eval(
+                &commands::EvalOptions {
+                    recordings,
+                    est,
+                    json,
+                    plot,
+                    mount,
+                },
+                p,
+            )
+        }
+        Command::Params { mode } => {
+            print!("{}", params_file::default_file(mode));
+            Ok(())
+        }
+        Command::Demo {
+            seeds,
+            profiles,
+            scenario,
+            json,
+            out,
+        } => demo::demo(&demo::DemoOptions {
+            seeds,
+            profiles,
+            scenario,
+            json,
+            out,
+        }),
+        Command::Simulate {
+            scenario,
+            profile,
+            seed,
+            out,
+        } => {
+            let run = simulate(&SimConfig::new(scenario, profile, seed));
+            write_recording(&run, &out)
+                .with_context(|| format!("writing the recording to {}", out.display()))?;
+            println!(
+                "{scenario} / {profile} / seed {seed}: {} IMU samples, {} GNSS fixes written to {}",
+                run.imu.len(),
+                run.gnss.len(),
+                out.display()
+            );
+            Ok(())
+        }
+    }
+}

@@ -32,6 +32,8 @@ impl Flags {
     pub const BIAS_WINDOW_ACTIVE: Flags = Flags(1 << 10);
     /// The tilt update was rejected (innovation covariance not SPD); prior kept.
     pub const TILT_UPDATE_REJECTED: Flags = Flags(1 << 11);
+    /// A bias update was rejected by the innovation gate on this sample.
+    pub const BIAS_UPDATE_GATED: Flags = Flags(1 << 15);
     /// Skipped: NaN or infinite gyro, accelerometer or time.
     pub const SKIP_NON_FINITE: Flags = Flags(1 << 12);
     /// Skipped: accelerometer exactly zero on all axes.
@@ -93,6 +95,8 @@ pub struct Counters {
     pub bias_updates: u64,
     /// Bias windows discarded because acceleration was detected at their end.
     pub bias_windows_skipped: u64,
+    /// Bias updates rejected by the innovation gate.
+    pub bias_updates_gated: u64,
 }
 
 impl Counters {

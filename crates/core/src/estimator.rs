@@ -137,6 +137,7 @@ impl<T: Real> Estimator<T> {
             Flags::SAMPLE_SKIPPED,
             Flags::GAP,
             Flags::BIAS_UPDATED,
+            Flags::BIAS_UPDATE_GATED,
             Flags::TILT_UPDATE_REJECTED,
             Flags::SKIP_NON_FINITE,
             Flags::SKIP_ZERO_ACCEL,
@@ -171,7 +172,9 @@ impl<T: Real> Estimator<T> {
             self.tilt.initialise(&c, &y);
             let alpha = self.detector.update(&c, t_s, y.norm());
             self.detector.ka(&c, p.ka_rule);
-            let ev = self.gyro_bias.step(&p, &c, T::ZERO, &Vec3::zero(), &y, &Vec3::zero(), alpha);
+            let ev = self
+                .gyro_bias
+                .step(&p, &c, T::ZERO, &Vec3::zero(), &y, &Vec3::zero(), alpha);
             let _ = ev;
             self.initialised = true;
             self.last_t_s = t_s;
@@ -179,7 +182,10 @@ impl<T: Real> Estimator<T> {
             self.last_roll_pitch = crate::math::roll_pitch_from_down(&self.tilt.down());
             flags.set(Flags::TILT_INITIALISED, true);
             flags.set(Flags::ACCEL_DETECTED, alpha);
-            flags.set(Flags::BIAS_WINDOW_ACTIVE, self.gyro_bias.state().window.active);
+            flags.set(
+                Flags::BIAS_WINDOW_ACTIVE,
+                self.gyro_bias.state().window.active,
+            );
             self.flags = flags;
             return flags;
         }
@@ -201,8 +207,9 @@ impl<T: Real> Estimator<T> {
         // 1–2. detector and k_a (§4, eq. 28)
         let alpha = self.detector.update(&c, t_s, y.norm());
         let ka = self.detector.ka(&c, p.ka_rule);
-        // 3. filter 1 predict with ω̂ = ω_G,k−1 − b̂_{k−1}
-        let b_prev = self.gyro_bias.bias();
+        // 3. filter 1 predict with ω̂ = ω_G,k−1 − b̂_{k−1}; b̂ includes the
+        //    heading filter's residual z bias when the 2-state heading filter is on.
+        let b_prev = Vec3(self.gyro_bias_rad_s());
         if !gap {
             let w_hat = self.last_gyr - b_prev;
             self.tilt.predict(&p, &c, &w_hat, dt, &self.gyro_bias.cov());
@@ -227,6 +234,9 @@ impl<T: Real> Estimator<T> {
         if ev.skipped {
             self.counters.bias_windows_skipped += 1;
         }
+        if ev.gated {
+            self.counters.bias_updates_gated += 1;
+        }
         // 7. filter 3 predict with ω̂' = ω_G,k−1 − b̂_k and φ_{k−1}, θ_{k−1} (eq. 46)
         if !gap {
             let w_hat = self.last_gyr - self.gyro_bias.bias();
@@ -240,7 +250,11 @@ impl<T: Real> Estimator<T> {
         self.last_gyr = gyr;
         flags.set(Flags::ACCEL_DETECTED, alpha);
         flags.set(Flags::BIAS_UPDATED, ev.updated);
-        flags.set(Flags::BIAS_WINDOW_ACTIVE, self.gyro_bias.state().window.active);
+        flags.set(Flags::BIAS_UPDATE_GATED, ev.gated);
+        flags.set(
+            Flags::BIAS_WINDOW_ACTIVE,
+            self.gyro_bias.state().window.active,
+        );
         self.set_heading_flags(&mut flags);
         self.flags = flags;
         flags
@@ -319,14 +333,23 @@ impl<T: Real> Estimator<T> {
     pub fn down_sensor(&self) -> [T; 3] {
         self.tilt.down().0
     }
-    /// Gyro bias estimate, rad/s, sensor axes.
+    /// Gyro bias estimate, rad/s, sensor axes: filter 2's estimate plus, with the
+    /// 2-state heading filter, its residual z bias learnt from the GNSS course.
     pub fn gyro_bias_rad_s(&self) -> [T; 3] {
-        self.gyro_bias.bias().0
+        let mut b = self.gyro_bias.bias().0;
+        b[2] += self.heading.state().bias_z_rad_s;
+        b
     }
-    /// Gyro bias 1σ per axis, rad/s.
+    /// Gyro bias 1σ per axis, rad/s (for z, the heading filter's residual σ once a
+    /// GNSS course has initialised it with the 2-state heading filter).
     pub fn gyro_bias_sigma_rad_s(&self) -> [T; 3] {
         let p = self.gyro_bias.cov();
-        [0, 1, 2].map(|i| p.0[i][i].max(T::ZERO).sqrt())
+        let mut s = [0, 1, 2].map(|i| p.0[i][i].max(T::ZERO).sqrt());
+        let hs = self.heading.state();
+        if self.params.heading_bias_state && hs.initialised {
+            s[2] = s[2].min(hs.cov[1][1].max(T::ZERO).sqrt());
+        }
+        s
     }
     /// Estimated kinematic acceleration in the sensor frame, `Cᵀaⁿ = −a⁺`, m/s².
     pub fn external_accel_m_s2(&self) -> [T; 3] {
@@ -368,7 +391,8 @@ impl<T: Real> Estimator<T> {
     }
     /// Set a known gyro bias (rad/s) and its 1σ (rad/s), e.g. from a static calibration.
     pub fn set_gyro_bias(&mut self, bias_rad_s: [T; 3], sigma_rad_s: T) {
-        self.gyro_bias.set_bias(Vec3(bias_rad_s), sigma_rad_s * sigma_rad_s);
+        self.gyro_bias
+            .set_bias(Vec3(bias_rad_s), sigma_rad_s * sigma_rad_s);
     }
 
     /// A copy of the whole state as plain data.

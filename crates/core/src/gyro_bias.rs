@@ -73,6 +73,14 @@ pub struct BiasEvent {
     pub abandoned: bool,
     /// A new window was opened.
     pub started: bool,
+    /// An update was rejected by the innovation gate.
+    pub gated: bool,
+}
+
+enum Update {
+    Applied,
+    Gated,
+    Failed,
 }
 
 /// The gyro-bias filter.
@@ -150,6 +158,7 @@ impl<T: Real> GyroBiasFilter<T> {
     /// (or every sample in [`BiasUpdate::PerSample`]); open a new window at a quiet
     /// sample. `y` is the gravity reading of this sample, `accel_ext` filter 1's
     /// `a⁺` (used only by eq. 41 as printed), `alpha` the detector flag.
+    #[allow(clippy::too_many_arguments)] // the inputs of one step, each named in §7
     pub fn step(
         &mut self,
         p: &Params,
@@ -197,7 +206,11 @@ impl<T: Real> GyroBiasFilter<T> {
                     if alpha && inflate_inf {
                         ev.skipped = true;
                     } else {
-                        ev.updated = self.measurement_update(p, c, y, accel_ext, alpha);
+                        match self.measurement_update(p, c, y, accel_ext, alpha) {
+                            Update::Applied => ev.updated = true,
+                            Update::Gated => ev.gated = true,
+                            Update::Failed => {}
+                        }
                     }
                 }
                 if at_end {
@@ -220,7 +233,7 @@ impl<T: Real> GyroBiasFilter<T> {
         y: &Vec3<T>,
         accel_ext: &Vec3<T>,
         alpha: bool,
-    ) -> bool {
+    ) -> Update {
         let s = &mut self.state;
         let w = &s.window;
         // eq. 41 (Paper: minus a⁺) / R-17: z_b = y_t − v
@@ -234,7 +247,8 @@ impl<T: Real> GyroBiasFilter<T> {
             BiasNoiseModel::Paper => Mat3::diag(c.accel_var),
             BiasNoiseModel::Propagated => {
                 let y0 = w.y0;
-                let gyro = (Mat3::diag(y0.norm_sq()) - y0.outer(&y0)).scale(w.elapsed_s * c.gyro_psd);
+                let gyro =
+                    (Mat3::diag(y0.norm_sq()) - y0.outer(&y0)).scale(w.elapsed_s * c.gyro_psd);
                 Mat3::diag(T::TWO * c.accel_var + c.bias_floor_var) + gyro
             }
         };
@@ -245,20 +259,28 @@ impl<T: Real> GyroBiasFilter<T> {
         let innov = z - h.mul_vec(&s.bias_rad_s);
         let sm = h.congruence(&pm) + r;
         let Some(sm_inv) = sm.symmetrize().inverse_spd() else {
-            return false;
+            return Update::Failed;
         };
+        s.innovation_m_s2 = innov;
+        // Innovation gate (χ², not in the paper): νᵀ S⁻¹ ν.
+        let d2 = innov.dot(&sm_inv.mul_vec(&innov));
+        if !(d2 <= c.bias_gate) {
+            return Update::Gated;
+        }
         let k = pm.mul_mat(&h.transpose()).mul_mat(&sm_inv);
-        let b = s.bias_rad_s + k.mul_vec(&innov);
+        let mut b = s.bias_rad_s + k.mul_vec(&innov);
+        for v in b.0.iter_mut() {
+            *v = v.clamp(-c.bias_limit, c.bias_limit); // numerical guard
+        }
         let ikh = Mat3::identity() - k.mul_mat(&h);
         let cov = ikh.congruence(&pm) + k.congruence(&r);
         if !b.is_finite() || !cov.is_finite() {
-            return false;
+            return Update::Failed;
         }
-        s.innovation_m_s2 = innov;
         s.bias_rad_s = b;
         s.cov = cov.condition_covariance(T::from_f64(COV_FLOOR));
         s.updates = s.updates.saturating_add(1);
-        true
+        Update::Applied
     }
 }
 
@@ -278,7 +300,11 @@ mod tests {
         let bias = Vec3::new(0.2f64, -0.3, 0.25).scale(core::f64::consts::PI / 180.0);
         let mut f = GyroBiasFilter::new(&c);
         let dt = 0.01;
-        let y_at = |k: usize| dcm_from_euler(rate * k as f64 * dt, 0.3, 0.0).row(2).scale(g);
+        let y_at = |k: usize| {
+            dcm_from_euler(rate * k as f64 * dt, 0.3, 0.0)
+                .row(2)
+                .scale(g)
+        };
         // open the window at k = 0
         let ev = f.step(&p, &c, dt, &Vec3::zero(), &y_at(0), &Vec3::zero(), false);
         assert!(ev.started);
@@ -319,6 +345,9 @@ mod tests {
             assert!(!ev.updated);
         }
         assert!(skipped);
-        assert!(!f.state().window.active, "no window opens on an accelerated sample");
+        assert!(
+            !f.state().window.active,
+            "no window opens on an accelerated sample"
+        );
     }
 }

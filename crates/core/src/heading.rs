@@ -123,6 +123,7 @@ impl<T: Real> HeadingFilter<T> {
     /// Prediction, eqs. 45–46: `ψ⁻ = wrap(ψ⁺ + Δt ψ̇_gyro)` with
     /// `ψ̇_gyro = (ω̂_y sin φ + ω̂_z cos φ)/cos θ`, φ and θ of the previous step.
     /// `bias_var_z` is `P_b,zz` of filter 2 (process noise of §6.1).
+    #[allow(clippy::too_many_arguments)] // the inputs of one step, each named in §7
     pub fn predict(
         &mut self,
         p: &Params,
@@ -152,10 +153,7 @@ impl<T: Real> HeadingFilter<T> {
             rate += s.bias_z_rad_s * (-cf / ct);
             let a = p0[0][0] + f01 * (p0[1][0] + p0[0][1]) + f01 * f01 * p0[1][1];
             let b = p0[0][1] + f01 * p0[1][1];
-            s.cov = [
-                [a + q_psi, b],
-                [b, p0[1][1] + c.heading_bias_rw_psd * dt],
-            ];
+            s.cov = [[a + q_psi, b], [b, p0[1][1] + c.heading_bias_rw_psd * dt]];
         } else {
             s.cov[0][0] = p0[0][0] + q_psi;
         }
@@ -204,7 +202,7 @@ impl<T: Real> HeadingFilter<T> {
         let k1 = p0[1][0] / sv;
         s.yaw_rad = wrap_pi(s.yaw_rad + k0 * nu);
         if p.heading_bias_state {
-            s.bias_z_rad_s += k1 * nu;
+            s.bias_z_rad_s = (s.bias_z_rad_s + k1 * nu).clamp(-c.bias_limit, c.bias_limit);
             // Joseph form with H = [1, 0].
             let a = (T::ONE - k0) * (T::ONE - k0) * p0[0][0] + k0 * k0 * r;
             let b = (T::ONE - k0) * (p0[0][1] - k1 * p0[0][0]) + k0 * k1 * r;

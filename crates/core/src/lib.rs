@@ -37,6 +37,9 @@
 #![no_std]
 #![forbid(unsafe_code)]
 #![warn(missing_docs)]
+// `!(a > b)` is used on purpose: it is also true when `a` is NaN, which is how
+// every guard against a bad value is written here.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
 
 #[cfg(test)]
 extern crate std;

@@ -283,7 +283,11 @@ impl<T: Real> Mat3<T> {
         let i10 = -l10 * i00 * i11;
         let i21 = -l21 * i11 * i22;
         let i20 = -(l20 * i00 + l21 * i10) * i22;
-        let li = Mat3([[i00, T::ZERO, T::ZERO], [i10, i11, T::ZERO], [i20, i21, i22]]);
+        let li = Mat3([
+            [i00, T::ZERO, T::ZERO],
+            [i10, i11, T::ZERO],
+            [i20, i21, i22],
+        ]);
         // A⁻¹ = L⁻ᵀ L⁻¹.
         Some(li.transpose().mul_mat(&li))
     }
@@ -498,7 +502,11 @@ mod tests {
             let cq = dcm_from_quat(&quat_from_euler(r, p, y));
             assert!(mat_close(&c, &cq, 1e-12));
         }
-        assert!(mat_close(&dcm_from_euler(0.0, 0.0, 0.0), &Mat3::identity(), 1e-15));
+        assert!(mat_close(
+            &dcm_from_euler(0.0, 0.0, 0.0),
+            &Mat3::identity(),
+            1e-15
+        ));
     }
 
     #[test]

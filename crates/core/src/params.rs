@@ -174,6 +174,15 @@ pub struct Params {
     pub bias_noise_model: BiasNoiseModel,
     /// Noise floor `σ_floor` of `R_b`, m/s². Default 0.02 (unmodelled vibration).
     pub bias_noise_floor_m_s2: f64,
+    /// Innovation gate of the bias update: an update whose normalised innovation
+    /// `νᵀ S⁻¹ ν` exceeds this is rejected (counted and flagged). Default 16.27, the
+    /// 99.9 % point of χ² with 3 degrees of freedom; `f64::INFINITY` disables it (Paper).
+    /// Not in the paper: it stops an undetected acceleration at a window end (§4.1, §5.5)
+    /// from corrupting the bias by several °/s.
+    pub bias_innovation_gate: f64,
+    /// Largest gyro bias the filter may estimate, per axis, rad/s. Default 0.35 (20 °/s).
+    /// A numerical guard (not in the paper): it keeps the diverging Paper mode finite.
+    pub bias_limit_rad_s: f64,
     /// `λ_b` of eq. 44, (m/s²)²: `R_b += α λ_b I`. `f64::INFINITY` (default) skips
     /// the update when acceleration is detected at the window end; paper: 1.
     pub bias_accel_inflation_m2_s4: f64,
@@ -189,12 +198,16 @@ pub struct Params {
     pub yaw_rate_source: YawRateSource,
     /// GNSS de-weighting factor κ during fast yaw (≥ 1). Default 10.
     pub gnss_deweight_factor: f64,
-    /// Use the optional 2-state heading filter `[ψ, b_z]` (§6). Default false.
+    /// Use the 2-state heading filter `[ψ, b_z]` (§6): the GNSS course also estimates
+    /// the residual z-gyro bias. Default **true** in Recommended (the specification has
+    /// it off; measured on S2 it cuts heading RMSE 0.19–0.62° → 0.07–0.11° and z-bias RMSE
+    /// 0.12–0.21 → 0.05 °/s, see docs/extensions.md); false in Paper.
     pub heading_bias_state: bool,
     /// Initial 1σ of the heading filter's residual z bias (2-state filter), rad/s.
     /// Default 0.1 °/s.
     pub heading_bias_init_sigma_rad_s: f64,
-    /// Random walk of the heading filter's residual z bias, rad/s/√s. Default 1e−4.
+    /// Random walk of the heading filter's residual z bias, rad/s/√s. Default 3e−4
+    /// (it also absorbs the slow drift of filter 2's z estimate).
     pub heading_bias_random_walk_rad_s_sqrt_s: f64,
 
     // ---- time handling ----
@@ -248,14 +261,16 @@ impl Params {
             bias_noise_model: BiasNoiseModel::Propagated,
             bias_noise_floor_m_s2: 0.02,
             bias_accel_inflation_m2_s4: f64::INFINITY,
+            bias_innovation_gate: 16.27,
+            bias_limit_rad_s: 0.35,
             gnss_velocity_noise_m_s: 0.05,
             gnss_min_speed_m_s: 2.0,
             yaw_rate_threshold_rad_s: 3.0 * DEG,
             yaw_rate_source: YawRateSource::EulerRate,
             gnss_deweight_factor: 10.0,
-            heading_bias_state: false,
+            heading_bias_state: true,
             heading_bias_init_sigma_rad_s: 0.1 * DEG,
-            heading_bias_random_walk_rad_s_sqrt_s: 1e-4,
+            heading_bias_random_walk_rad_s_sqrt_s: 3e-4,
             max_gap_s: 0.25,
         }
     }
@@ -278,6 +293,8 @@ impl Params {
             bias_noise_model: BiasNoiseModel::Paper,
             bias_noise_floor_m_s2: 0.0,
             bias_accel_inflation_m2_s4: 1.0,
+            heading_bias_state: false,
+            bias_innovation_gate: f64::INFINITY,
             ..Self::recommended()
         }
     }
@@ -347,6 +364,10 @@ pub struct Coefficients<T> {
     pub bias_floor_var: T,
     /// `λ_b`, (m/s²)² (infinite: skip).
     pub bias_accel_inflation: T,
+    /// Bias guard, rad/s.
+    pub bias_limit: T,
+    /// Innovation gate (χ²), infinite when off.
+    pub bias_gate: T,
     /// `σ_v²`, (m/s)².
     pub gnss_vel_var: T,
     /// `v_min`, m/s.
@@ -371,7 +392,12 @@ pub struct Coefficients<T> {
     pub max_gap_s: f64,
 }
 
-fn check(field: &'static str, value: f64, ok: bool, allowed: &'static str) -> Result<(), ParamError> {
+fn check(
+    field: &'static str,
+    value: f64,
+    ok: bool,
+    allowed: &'static str,
+) -> Result<(), ParamError> {
     if ok {
         Ok(())
     } else {
@@ -420,7 +446,12 @@ impl Params {
             self.accel_noise_density_m_s2_sqrt_hz,
         )?;
         positive("tilt_init_var", self.tilt_init_var)?;
-        check("tilt_init_var", self.tilt_init_var, self.tilt_init_var <= 10.0, "(0, 10]")?;
+        check(
+            "tilt_init_var",
+            self.tilt_init_var,
+            self.tilt_init_var <= 10.0,
+            "(0, 10]",
+        )?;
         check(
             "ka0",
             self.ka0,
@@ -433,7 +464,10 @@ impl Params {
             (1..=INNOVATION_CAPACITY).contains(&self.innovation_average_samples),
             "1..=16",
         )?;
-        non_negative("tilt_accel_inflation_m2_s4", self.tilt_accel_inflation_m2_s4)?;
+        non_negative(
+            "tilt_accel_inflation_m2_s4",
+            self.tilt_accel_inflation_m2_s4,
+        )?;
         positive("detector_window_s", self.detector_window_s)?;
         check(
             "detector_window_s",
@@ -482,6 +516,13 @@ impl Params {
             self.bias_accel_inflation_m2_s4 >= 0.0,
             ">= 0 (m/s^2)^2, infinity to skip",
         )?;
+        positive("bias_limit_rad_s", self.bias_limit_rad_s)?;
+        check(
+            "bias_innovation_gate",
+            self.bias_innovation_gate,
+            self.bias_innovation_gate > 0.0,
+            "> 0 (infinity disables)",
+        )?;
         positive("gnss_velocity_noise_m_s", self.gnss_velocity_noise_m_s)?;
         positive("gnss_min_speed_m_s", self.gnss_min_speed_m_s)?;
         non_negative("yaw_rate_threshold_rad_s", self.yaw_rate_threshold_rad_s)?;
@@ -513,8 +554,11 @@ impl Params {
         Ok(Coefficients {
             dt: t(dt_s),
             g: t(self.gravity_m_s2),
-            gyro_psd: t(self.gyro_noise_density_rad_s_sqrt_hz * self.gyro_noise_density_rad_s_sqrt_hz),
-            gyro_var: t(self.gyro_noise_density_rad_s_sqrt_hz * self.gyro_noise_density_rad_s_sqrt_hz
+            gyro_psd: t(
+                self.gyro_noise_density_rad_s_sqrt_hz * self.gyro_noise_density_rad_s_sqrt_hz
+            ),
+            gyro_var: t(self.gyro_noise_density_rad_s_sqrt_hz
+                * self.gyro_noise_density_rad_s_sqrt_hz
                 / dt_s),
             accel_var: t(sigma_a * sigma_a),
             detector_threshold: t(tau),
@@ -532,12 +576,15 @@ impl Params {
             bias_max_rotation: t(self.bias_window_max_rotation_rad),
             bias_floor_var: t(self.bias_noise_floor_m_s2 * self.bias_noise_floor_m_s2),
             bias_accel_inflation: t(self.bias_accel_inflation_m2_s4),
+            bias_limit: t(self.bias_limit_rad_s),
+            bias_gate: t(self.bias_innovation_gate),
             gnss_vel_var: t(self.gnss_velocity_noise_m_s * self.gnss_velocity_noise_m_s),
             gnss_min_speed: t(self.gnss_min_speed_m_s),
             yaw_rate_threshold: t(self.yaw_rate_threshold_rad_s),
             gnss_deweight: t(self.gnss_deweight_factor),
-            heading_bias_init_var: t(self.heading_bias_init_sigma_rad_s
-                * self.heading_bias_init_sigma_rad_s),
+            heading_bias_init_var: t(
+                self.heading_bias_init_sigma_rad_s * self.heading_bias_init_sigma_rad_s
+            ),
             heading_bias_rw_psd: t(self.heading_bias_random_walk_rad_s_sqrt_s
                 * self.heading_bias_random_walk_rad_s_sqrt_s),
             ka0: t(self.ka0),
@@ -556,7 +603,9 @@ mod tests {
 
     #[test]
     fn defaults_match_spec_table() {
-        let c: Coefficients<f64> = Params::default().coefficients(0.01).unwrap_or_else(|e| panic!("{e}"));
+        let c: Coefficients<f64> = Params::default()
+            .coefficients(0.01)
+            .unwrap_or_else(|e| panic!("{e}"));
         // σ_a = 300 µg/√Hz / √0.01 s = 0.0294 m/s² (SCENARIO.md §5.1)
         assert!((c.accel_var.sqrt() - 0.02942).abs() < 1e-4);
         // σ_g = 0.01 °/s/√Hz / √0.01 s = 0.1 °/s

@@ -12,6 +12,29 @@ use crate::real::Real;
 
 /// Smallest diagonal element kept in a covariance (§12).
 const COV_FLOOR: f64 = 1e-15;
+/// Without normalisation (Paper mode) the state norm is renormalised only when it
+/// leaves `[1/NORM_GUARD, NORM_GUARD]`: a numerical guard that keeps a diverging run finite.
+const NORM_GUARD: f64 = 1e3;
+/// Largest covariance element kept (numerical guard for diverging runs).
+const COV_CEILING: f64 = 1e6;
+
+fn guard<T: Real>(p: &Params, x: Vec3<T>) -> Vec3<T> {
+    if p.normalize_tilt {
+        return x.normalized();
+    }
+    let n = x.norm();
+    let g = T::from_f64(NORM_GUARD);
+    if n > g || n < T::ONE / g {
+        x.normalized()
+    } else {
+        x
+    }
+}
+
+fn cap<T: Real>(m: Mat3<T>) -> Mat3<T> {
+    let c = T::from_f64(COV_CEILING);
+    Mat3(m.0.map(|r| r.map(|v| v.clamp(-c, c))))
+}
 
 /// Plain-data state of the tilt filter.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -109,12 +132,8 @@ impl<T: Real> TiltFilter<T> {
             // + Δt² x̃ P_b x̃ᵀ
             q = q + xs.congruence(&bias_cov.scale(dt * dt));
         }
-        let mut xm = a.mul_vec(&x);
-        if p.normalize_tilt {
-            xm = xm.normalized();
-        }
-        s.down = xm;
-        s.cov = (a.congruence(&s.cov) + q).condition_covariance(T::from_f64(COV_FLOOR));
+        s.down = guard(p, a.mul_vec(&x)); // R-08 normalisation in Recommended mode
+        s.cov = cap(a.congruence(&s.cov) + q).condition_covariance(T::from_f64(COV_FLOOR));
     }
 
     /// Update, eqs. 20–29, with the gravity reading `y` (m/s²), the model gain `k_a`
@@ -172,18 +191,15 @@ impl<T: Real> TiltFilter<T> {
             return false;
         };
         let k = s.cov.scale(g).mul_mat(&sm_inv);
-        let mut xp = s.down + k.mul_vec(&e);
-        // Joseph form: P⁺ = (I − gK) P⁻ (I − gK)ᵀ + K R1 Kᵀ
+        let xp = guard(p, s.down + k.mul_vec(&e));
+                                                   // Joseph form: P⁺ = (I − gK) P⁻ (I − gK)ᵀ + K R1 Kᵀ
         let ikh = Mat3::identity() - k.scale(g);
         let cov = ikh.congruence(&s.cov) + k.congruence(&r1m);
-        if p.normalize_tilt {
-            xp = xp.normalized();
-        }
         if !xp.is_finite() || !cov.is_finite() {
             return false;
         }
         s.down = xp;
-        s.cov = cov.condition_covariance(T::from_f64(COV_FLOOR));
+        s.cov = cap(cov).condition_covariance(T::from_f64(COV_FLOOR));
         // eq. 29: a⁺ = y − g x⁺
         s.accel_ext_m_s2 = *y - s.down.scale(g);
         true

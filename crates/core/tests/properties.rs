@@ -49,7 +49,12 @@ fn check_cov(m: &[[f64; 3]; 3]) -> Result<(), TestCaseError> {
             prop_assert!((m[i][j] - m[j][i]).abs() <= SYMMETRY_TOL * tr);
         }
     }
-    prop_assert!(min_eig(m) >= PSD_TOL * tr, "min eig {} of {:?}", min_eig(m), m);
+    prop_assert!(
+        min_eig(m) >= PSD_TOL * tr,
+        "min eig {} of {:?}",
+        min_eig(m),
+        m
+    );
     Ok(())
 }
 
@@ -166,7 +171,10 @@ fn f32_tracks_f64() {
             .max(d(e64.pitch_rad(), e32.pitch_rad()))
             .max(d(e64.yaw_rad(), e32.yaw_rad()));
     }
-    assert!(max_err < F32_TOL_DEG, "max f32-f64 difference {max_err} deg");
+    assert!(
+        max_err < F32_TOL_DEG,
+        "max f32-f64 difference {max_err} deg"
+    );
 }
 
 /// GIVEN an estimator mid-run, WHEN its state is saved, the run continues, and a

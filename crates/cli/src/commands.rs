@@ -1,0 +1,556 @@
+//! The `run`, `eval` and `params` commands.
+
+use crate::logs::{self, Loaded, Source};
+use crate::progress;
+use crate::replay::{self, EstOut, GnssIn, ImuIn};
+use anyhow::{bail, Context, Result};
+use cascade_ahrs::{Estimator, Flags, Mode, Params};
+use cascade_ahrs_eval::plot::{plot_angles, plot_band, plot_flags, Band, Series};
+use cascade_ahrs_eval::{EstSample, RecordingMetrics, RecordingSeries, Stats, Table};
+use cascade_ahrs_io::{
+    find_recordings, EstimateReader, EstimateWriter, ImuReader, LogLayout, ReadReport, Recording,
+    TaggedRows,
+};
+use serde::Serialize;
+use std::path::{Path, PathBuf};
+
+/// Samples between progress-bar updates (the bar costs nothing per sample).
+const PROGRESS_STEP: u64 = 4096;
+
+/// Parameters of a mode, optionally overridden by a parameter file.
+pub fn params(mode: Mode, file: Option<&Path>) -> Result<Params> {
+    match file {
+        Some(f) => crate::params_file::read(f, mode),
+        None => Ok(Params::for_mode(mode)),
+    }
+}
+
+fn print_reports(reports: &[ReadReport]) {
+    for r in reports {
+        eprintln!("{r}");
+    }
+}
+
+/// `cascade-ahrs run`: stream a log through the estimator into an estimate CSV.
+pub fn run(src: &Source, params: Params, out: &Path) -> Result<()> {
+    // GNSS is small (a few Hz): read it whole. IMU rows stream from disk to the writer.
+    let loaded_gnss: Vec<GnssIn>;
+    let mut reports = Vec::new();
+    let mut writer =
+        EstimateWriter::create(out).with_context(|| format!("creating {}", out.display()))?;
+    let mut write_err: Option<anyhow::Error> = None;
+    let mut read_err: Option<anyhow::Error> = None;
+    let summary;
+    if src.layout.is_some() {
+        // user log: the layout reader converts units and mount while streaming
+        let Some(log) = &src.imu else {
+            bail!("--layout describes a user log: give the log with --imu FILE");
+        };
+        let layout = LogLayout::from_file(src.layout.as_deref().unwrap_or(Path::new("")))?;
+        loaded_gnss = match layout.gnss_reader(log)? {
+            Some(r) => {
+                let (rows, rep) = r.read_all()?;
+                reports.push(rep);
+                rows.iter()
+                    .map(|g| GnssIn {
+                        t_s: g.t_s,
+                        vel_ned_m_s: g.vel_ned_m_s,
+                    })
+                    .collect()
+            }
+            None => Vec::new(),
+        };
+        let first: Vec<_> = layout
+            .imu_reader(log)?
+            .take(1001)
+            .collect::<Result<_, _>>()?;
+        let dt = logs::median_dt(first.iter().map(|r| r.t_s))
+            .with_context(|| format!("{}: fewer than two increasing timestamps", log.display()))?;
+        let mut reader = layout.imu_reader(log)?;
+        let mut est = Estimator::<f64>::new(params, dt).map_err(|e| anyhow::anyhow!("{e}"))?;
+        let bar = progress::spinner("estimating");
+        let imu = std::iter::from_fn(|| match reader.next()? {
+            Ok(r) => Some(ImuIn {
+                t_s: r.t_s,
+                gyr_rad_s: r.gyr_rad_s,
+                acc_m_s2: r.acc_m_s2,
+            }),
+            Err(e) => {
+                read_err = Some(e.into());
+                None
+            }
+        });
+        let mut n = 0u64;
+        summary = replay::run(&mut est, imu, loaded_gnss.iter().copied(), |o| {
+            n += 1;
+            if n % PROGRESS_STEP == 0 {
+                bar.inc(PROGRESS_STEP);
+            }
+            if write_err.is_none() {
+                if let Err(e) = writer.write_row(&o.to_row()) {
+                    write_err = Some(e.into());
+                }
+            }
+        });
+        bar.finish_and_clear();
+        reports.push(reader.report().clone());
+    } else {
+        let rec = src.recording.as_ref().map(Recording::open).transpose()?;
+        let imu_path = src
+            .imu
+            .clone()
+            .or_else(|| rec.as_ref().map(|r| r.imu_path.clone()))
+            .context("give a recording folder, or --imu FILE")?;
+        let gnss_path = src
+            .gnss
+            .clone()
+            .or_else(|| rec.as_ref().and_then(|r| r.gnss_path.clone()));
+        loaded_gnss = match &gnss_path {
+            Some(p) => {
+                let (rows, rep) = cascade_ahrs_io::GnssReader::open(p)?.read_all()?;
+                reports.push(rep);
+                rows.iter()
+                    .map(|g| GnssIn {
+                        t_s: g.t_s,
+                        vel_ned_m_s: g.vel_ned_m_s,
+                    })
+                    .collect()
+            }
+            None => Vec::new(),
+        };
+        let mount = match src.mount.as_deref() {
+            None => cascade_ahrs_io::Mount::identity(),
+            Some(n) => cascade_ahrs_io::Mount::preset(n).with_context(|| {
+                format!(
+                    "unknown mount `{n}`: expected identity, z_up_to_frd, flu_to_frd or rfu_to_frd"
+                )
+            })?,
+        };
+        let meta_rate = rec
+            .as_ref()
+            .and_then(|r| r.meta.as_ref())
+            .and_then(|m| m.imu_rate_hz());
+        let dt = match meta_rate.filter(|r| *r > 0.0) {
+            Some(r) => 1.0 / r,
+            None => {
+                let first: Vec<_> = ImuReader::open(&imu_path)?
+                    .take(1001)
+                    .collect::<Result<_, _>>()?;
+                logs::median_dt(first.iter().map(|r| r.t_s))
+            }
+            .with_context(|| {
+                format!(
+                    "{}: fewer than two increasing timestamps",
+                    imu_path.display()
+                )
+            })?,
+        };
+        let total = rec
+            .as_ref()
+            .and_then(|r| r.meta.as_ref())
+            .and_then(|m| Some(m.duration_s()? / dt));
+        let mut reader = ImuReader::open(&imu_path)?;
+        let mut est = Estimator::<f64>::new(params, dt).map_err(|e| anyhow::anyhow!("{e}"))?;
+        let bar = match total {
+            Some(n) => progress::bar(n as u64, "estimating"),
+            None => progress::spinner("estimating"),
+        };
+        let imu = std::iter::from_fn(|| match reader.next()? {
+            Ok(r) => Some(ImuIn {
+                t_s: r.t_s,
+                gyr_rad_s: mount.apply(r.gyr_rad_s),
+                acc_m_s2: mount.apply(r.acc_m_s2),
+            }),
+            Err(e) => {
+                read_err = Some(e.into());
+                None
+            }
+        });
+        let mut n = 0u64;
+        summary = replay::run(&mut est, imu, loaded_gnss.iter().copied(), |o| {
+            n += 1;
+            if n % PROGRESS_STEP == 0 {
+                bar.inc(PROGRESS_STEP);
+            }
+            if write_err.is_none() {
+                if let Err(e) = writer.write_row(&o.to_row()) {
+                    write_err = Some(e.into());
+                }
+            }
+        });
+        bar.finish_and_clear();
+        reports.insert(0, reader.report().clone());
+    }
+    if let Some(e) = read_err {
+        return Err(e.context("reading the IMU log"));
+    }
+    if let Some(e) = write_err {
+        return Err(e.context(format!("writing {}", out.display())));
+    }
+    writer
+        .finish()
+        .with_context(|| format!("writing {}", out.display()))?;
+    print_reports(&reports);
+    eprintln!(
+        "{} IMU samples ({} skipped, {} gaps), {} GNSS fixes used, {} rejected, {} bias updates -> {}",
+        summary.imu_samples,
+        summary.skipped,
+        summary.gaps,
+        summary.gnss_used,
+        summary.gnss_rejected,
+        summary.bias_updates,
+        out.display()
+    );
+    Ok(())
+}
+
+/// Bias statistics per axis in the JSON output (null where not applicable).
+#[derive(Serialize, Clone, Copy, Debug)]
+pub struct BiasAxes {
+    pub x: Option<f64>,
+    pub y: Option<f64>,
+    pub z: Option<f64>,
+}
+
+/// One object of `eval --json`.
+#[derive(Serialize, Clone, Debug)]
+pub struct EvalRecord {
+    pub recording: String,
+    pub scored_samples: usize,
+    pub inclination_rmse_deg: Option<f64>,
+    pub inclination_mean_deg: Option<f64>,
+    pub inclination_max_deg: Option<f64>,
+    pub roll_rmse_deg: Option<f64>,
+    pub pitch_rmse_deg: Option<f64>,
+    pub heading_rmse_deg: Option<f64>,
+    pub heading_absolute: bool,
+    pub heading_drift_deg_per_min: Option<f64>,
+    pub bias_rmse_deg_s: BiasAxes,
+    pub bias_mean_deg_s: BiasAxes,
+    pub bias_max_deg_s: BiasAxes,
+    pub bias_convergence_s: Option<f64>,
+    pub accel_flag_duty: f64,
+}
+
+fn st(s: &Option<Stats>, f: fn(&Stats) -> f64) -> Option<f64> {
+    s.as_ref().map(f).filter(|v| v.is_finite())
+}
+
+/// The JSON record of one recording's metrics.
+pub fn eval_record(name: &str, m: &RecordingMetrics, est: &[EstSample]) -> EvalRecord {
+    let rmse = |s: &Option<Stats>| st(s, |s| s.rmse);
+    let mean = |s: &Option<Stats>| st(s, |s| s.mean);
+    let max = |s: &Option<Stats>| st(s, |s| s.max_abs);
+    let duty = if est.is_empty() {
+        0.0
+    } else {
+        est.iter().filter(|e| e.accel_flag).count() as f64 / est.len() as f64
+    };
+    EvalRecord {
+        recording: name.to_string(),
+        scored_samples: m.n_scored,
+        inclination_rmse_deg: rmse(&m.inclination_deg),
+        inclination_mean_deg: mean(&m.inclination_deg),
+        inclination_max_deg: max(&m.inclination_deg),
+        roll_rmse_deg: rmse(&m.roll_deg),
+        pitch_rmse_deg: rmse(&m.pitch_deg),
+        heading_rmse_deg: rmse(&m.heading_deg),
+        heading_absolute: m.heading_absolute,
+        heading_drift_deg_per_min: m.heading_drift_deg_min.filter(|v| v.is_finite()),
+        bias_rmse_deg_s: BiasAxes {
+            x: rmse(&m.bias_x_deg_s),
+            y: rmse(&m.bias_y_deg_s),
+            z: rmse(&m.bias_z_deg_s),
+        },
+        bias_mean_deg_s: BiasAxes {
+            x: mean(&m.bias_x_deg_s),
+            y: mean(&m.bias_y_deg_s),
+            z: mean(&m.bias_z_deg_s),
+        },
+        bias_max_deg_s: BiasAxes {
+            x: max(&m.bias_x_deg_s),
+            y: max(&m.bias_y_deg_s),
+            z: max(&m.bias_z_deg_s),
+        },
+        bias_convergence_s: m.bias_convergence_t_s,
+        accel_flag_duty: duty,
+    }
+}
+
+/// Expand arguments: a folder holding recordings stands for all of them.
+pub fn expand_recordings(args: &[PathBuf]) -> Result<Vec<PathBuf>> {
+    let mut out = Vec::new();
+    for a in args {
+        let found = find_recordings(a)?;
+        if found.is_empty() {
+            bail!(
+                "{}: no recording (a folder with imu.csv) found",
+                a.display()
+            );
+        }
+        out.extend(found);
+    }
+    Ok(out)
+}
+
+fn read_estimate(path: &Path) -> Result<Vec<EstOut>> {
+    let rows: Vec<_> = EstimateReader::open(path)?.collect::<Result<_, _>>()?;
+    Ok(rows
+        .iter()
+        .map(|r| EstOut {
+            t_s: r.t_s,
+            roll_rad: r.rpy_rad[0],
+            pitch_rad: r.rpy_rad[1],
+            yaw_rad: r.rpy_rad[2],
+            roll_sigma_rad: r.rpy_sigma_rad[0],
+            pitch_sigma_rad: r.rpy_sigma_rad[1],
+            yaw_sigma_rad: r.rpy_sigma_rad[2],
+            bias_rad_s: r.bgyr_rad_s,
+            bias_sigma_rad_s: r.bgyr_sigma_rad_s,
+            down_sensor: r.grav,
+            accel_ext_m_s2: r.acc_ext_m_s2,
+            adaptive_noise_m2_s4: f64::NAN,
+            flags: r.flags,
+        })
+        .collect())
+}
+
+/// Options of `eval`.
+pub struct EvalOptions {
+    pub recordings: Vec<PathBuf>,
+    pub est: Option<PathBuf>,
+    pub json: bool,
+    pub plot: Option<PathBuf>,
+    pub mount: Option<String>,
+}
+
+/// Evaluate one recording (estimate given or computed).
+pub fn eval_one(
+    src: &Source,
+    est_file: Option<&Path>,
+    params: Params,
+) -> Result<(Loaded, Vec<EstOut>, RecordingMetrics, RecordingSeries)> {
+    let loaded = logs::load(src)?;
+    let out = match est_file {
+        Some(f) => read_estimate(f)?,
+        None => logs::estimate(&loaded, params)?.0,
+    };
+    let samples = logs::est_samples(&out);
+    let (m, series) = logs::score(&loaded, &samples)?;
+    Ok((loaded, out, m, series))
+}
+
+/// `cascade-ahrs eval`.
+pub fn eval(opts: &EvalOptions, params: Params) -> Result<()> {
+    let dirs = expand_recordings(&opts.recordings)?;
+    if opts.est.is_some() && dirs.len() != 1 {
+        bail!("--est gives the estimate of one recording: name exactly one recording");
+    }
+    let bar = progress::bar(dirs.len() as u64, "evaluating");
+    let mut records = Vec::new();
+    for dir in &dirs {
+        bar.set_message(dir.display().to_string());
+        let src = Source {
+            recording: Some(dir.clone()),
+            mount: opts.mount.clone(),
+            ..Source::default()
+        };
+        let (loaded, out, m, series) = eval_one(&src, opts.est.as_deref(), params)?;
+        if !opts.json {
+            print_reports(&loaded.reports);
+        }
+        let rec = eval_record(&loaded.name, &m, &logs::est_samples(&out));
+        if let Some(pdir) = &opts.plot {
+            let d = if dirs.len() > 1 {
+                pdir.join(&loaded.name)
+            } else {
+                pdir.clone()
+            };
+            write_eval_plots(&d, &loaded, &out, &series)
+                .with_context(|| format!("writing plots for {}", loaded.name))?;
+        }
+        records.push(rec);
+        bar.inc(1);
+    }
+    bar.finish_and_clear();
+    if opts.json {
+        println!("{}", serde_json::to_string_pretty(&records)?);
+    } else {
+        println!("{}", eval_table(&records).render());
+    }
+    Ok(())
+}
+
+fn f3(v: Option<f64>) -> String {
+    v.map_or_else(|| "-".into(), |v| format!("{v:.3}"))
+}
+
+fn mean_of(records: &[EvalRecord], f: impl Fn(&EvalRecord) -> Option<f64>) -> Option<f64> {
+    let v: Vec<f64> = records.iter().filter_map(f).collect();
+    (!v.is_empty()).then(|| v.iter().sum::<f64>() / v.len() as f64)
+}
+
+/// The plain-text table of `eval`, with a row of means when there are several recordings.
+pub fn eval_table(records: &[EvalRecord]) -> Table {
+    let mut t = Table::new([
+        "recording",
+        "scored",
+        "incl RMSE",
+        "roll RMSE",
+        "pitch RMSE",
+        "yaw RMSE",
+        "yaw drift",
+        "bx RMSE",
+        "by RMSE",
+        "bz RMSE",
+    ]);
+    for r in records {
+        t.add_row([
+            r.recording.clone(),
+            r.scored_samples.to_string(),
+            f3(r.inclination_rmse_deg),
+            f3(r.roll_rmse_deg),
+            f3(r.pitch_rmse_deg),
+            format!(
+                "{}{}",
+                f3(r.heading_rmse_deg),
+                if r.heading_absolute { "" } else { "*" }
+            ),
+            f3(r.heading_drift_deg_per_min),
+            f3(r.bias_rmse_deg_s.x),
+            f3(r.bias_rmse_deg_s.y),
+            f3(r.bias_rmse_deg_s.z),
+        ]);
+    }
+    if records.len() > 1 {
+        t.add_row([
+            "mean".to_string(),
+            "-".into(),
+            f3(mean_of(records, |r| r.inclination_rmse_deg)),
+            f3(mean_of(records, |r| r.roll_rmse_deg)),
+            f3(mean_of(records, |r| r.pitch_rmse_deg)),
+            f3(mean_of(records, |r| r.heading_rmse_deg)),
+            f3(mean_of(records, |r| r.heading_drift_deg_per_min)),
+            f3(mean_of(records, |r| r.bias_rmse_deg_s.x)),
+            f3(mean_of(records, |r| r.bias_rmse_deg_s.y)),
+            f3(mean_of(records, |r| r.bias_rmse_deg_s.z)),
+        ]);
+    }
+    t
+}
+
+fn write_eval_plots(dir: &Path, l: &Loaded, out: &[EstOut], s: &RecordingSeries) -> Result<()> {
+    std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
+    let t: Vec<f64> = out.iter().map(|o| o.t_s).collect();
+    let deg =
+        |f: fn(&EstOut) -> f64| -> Vec<f64> { out.iter().map(|o| f(o).to_degrees()).collect() };
+    // truth angles at the estimate times (truth is per IMU row in shared/data; use its own t)
+    let truth_rows = l.truth.as_deref().unwrap_or(&[]);
+    let tt: Vec<f64> = truth_rows.iter().map(|r| r.t_s).collect();
+    let refs = logs::truth_refs(truth_rows, &l.mount);
+    let te: Vec<[f64; 3]> = refs
+        .iter()
+        .map(|r| r.euler_rad().unwrap_or([f64::NAN; 3]))
+        .collect();
+    // raw gyro integration from the first valid truth attitude
+    let gyr: Vec<[f64; 3]> = l.imu.iter().map(|s| s.gyr_rad_s).collect();
+    let timu: Vec<f64> = l.imu.iter().map(|s| s.t_s).collect();
+    let c0 = refs
+        .iter()
+        .find_map(|r| r.q_wxyz)
+        .map_or_else(cascade_ahrs::Mat3::identity, |q| {
+            cascade_ahrs::math::dcm_from_quat(&q)
+        });
+    let raw = crate::figures::integrate_gyro(&timu, &gyr, None, c0);
+    let names = ["roll", "pitch", "yaw"];
+    let est_angles = [
+        deg(|o| o.roll_rad),
+        deg(|o| o.pitch_rad),
+        deg(|o| o.yaw_rad),
+    ];
+    for (i, name) in names.iter().enumerate() {
+        let truth_i: Vec<f64> = te.iter().map(|e| e[i].to_degrees()).collect();
+        let raw_i: Vec<f64> = raw.iter().map(|e| e[i].to_degrees()).collect();
+        // put every curve on the estimate's time axis when the lengths agree (same stamps)
+        let series = if tt.len() == t.len() && raw_i.len() == t.len() {
+            vec![
+                Series::new("truth", &truth_i, 0).dashed(),
+                Series::new("cascade", &est_angles[i], 1),
+                Series::new("raw gyro integration", &raw_i, 2),
+            ]
+        } else {
+            vec![Series::new("cascade", &est_angles[i], 1)]
+        };
+        plot_angles(
+            &dir.join(format!("{name}.svg")),
+            &format!("{}: {name}", l.name),
+            &format!("{name} [deg]"),
+            &t,
+            &series,
+        )?;
+    }
+    plot_angles(
+        &dir.join("errors.svg"),
+        &format!("{}: errors (scored rows)", l.name),
+        "error [deg]",
+        &s.t_s,
+        &[
+            Series::new("inclination", &s.inclination_deg, 0),
+            Series::new("roll", &s.roll_deg, 1),
+            Series::new("pitch", &s.pitch_deg, 2),
+            Series::new("heading", &s.heading_deg, 3),
+        ],
+    )?;
+    let est_b: Vec<Vec<f64>> = (0..3)
+        .map(|i| out.iter().map(|o| o.bias_rad_s[i].to_degrees()).collect())
+        .collect();
+    let sig_b: Vec<Vec<f64>> = (0..3)
+        .map(|i| {
+            out.iter()
+                .map(|o| o.bias_sigma_rad_s[i].to_degrees())
+                .collect()
+        })
+        .collect();
+    let true_b: Vec<Vec<f64>> = (0..3)
+        .map(|i| {
+            refs.iter()
+                .map(|r| r.bias_rad_s.map_or(f64::NAN, |b| b[i].to_degrees()))
+                .collect()
+        })
+        .collect();
+    let have_truth_bias =
+        tt.len() == t.len() && true_b.iter().any(|v| v.iter().any(|x| x.is_finite()));
+    let labels = ["b_x", "b_y", "b_z"];
+    let tlabels = ["true b_x", "true b_y", "true b_z"];
+    let bands: Vec<Band<'_>> = (0..3)
+        .map(|i| Band {
+            label: labels[i],
+            estimate: &est_b[i],
+            sigma: &sig_b[i],
+            truth: have_truth_bias.then_some(true_b[i].as_slice()),
+            truth_label: tlabels[i],
+            style: i,
+        })
+        .collect();
+    plot_band(
+        &dir.join("gyro_bias.svg"),
+        &format!("{}: gyro bias ±1σ", l.name),
+        "bias [deg/s]",
+        &t,
+        &bands,
+    )?;
+    let fa: Vec<bool> = out.iter().map(|o| o.has(Flags::ACCEL_DETECTED)).collect();
+    let fg: Vec<bool> = out.iter().map(|o| o.has(Flags::GNSS_USED)).collect();
+    let fb: Vec<bool> = out.iter().map(|o| o.has(Flags::BIAS_UPDATED)).collect();
+    plot_flags(
+        &dir.join("flags.svg"),
+        &format!("{}: detector, GNSS, bias updates", l.name),
+        &t,
+        &[
+            ("acceleration detected", &fa),
+            ("GNSS course used", &fg),
+            ("bias update", &fb),
+        ],
+    )?;
+    Ok(())
+}

@@ -1,0 +1,383 @@
+//! Recorded logs: reading them (recording layout or a user CSV with a TOML layout),
+//! running the estimator over them, and scoring against `truth.csv`.
+
+use crate::replay::{self, EstOut, GnssIn, ImuIn, ReplaySummary};
+use anyhow::{bail, Context, Result};
+use cascade_ahrs::{Estimator, Flags, Params};
+use cascade_ahrs_eval::{EstSample, RecordingMetrics, RecordingOptions, RecordingSeries, TruthRef};
+use cascade_ahrs_io::{
+    GnssReader, ImuRow, LogLayout, Mount, ReadReport, Recording, TaggedRows, TruthRow,
+};
+use std::path::{Path, PathBuf};
+
+/// Where the samples come from.
+#[derive(Clone, Debug, Default)]
+pub struct Source {
+    /// A recording folder (`imu.csv`, `gnss.csv`, `truth.csv`, `meta.json`).
+    pub recording: Option<PathBuf>,
+    /// An IMU file replacing the recording's (recording layout, or the `layout`'s).
+    pub imu: Option<PathBuf>,
+    /// A GNSS file replacing the recording's (recording layout).
+    pub gnss: Option<PathBuf>,
+    /// A TOML log description of `imu` (user CSV).
+    pub layout: Option<PathBuf>,
+    /// Sensor-to-body mount preset applied to recording-layout IMU data.
+    pub mount: Option<String>,
+}
+
+/// Everything read from a source.
+pub struct Loaded {
+    pub name: String,
+    pub imu: Vec<ImuIn>,
+    pub gnss: Vec<GnssIn>,
+    pub truth: Option<Vec<TruthRow>>,
+    pub nominal_dt_s: f64,
+    pub reports: Vec<ReadReport>,
+    /// Sensor frame is FRD (from `meta.json`), or a mount maps it to FRD.
+    pub frd_like: bool,
+    /// The mount applied (sensor → body), identity when none.
+    pub mount: Mount,
+}
+
+fn mount_of(name: Option<&str>) -> Result<Mount> {
+    match name {
+        None => Ok(Mount::identity()),
+        Some(n) => Mount::preset(n).with_context(|| {
+            format!("unknown mount `{n}`: expected identity, z_up_to_frd, flu_to_frd or rfu_to_frd")
+        }),
+    }
+}
+
+fn imu_in(r: &ImuRow, m: &Mount) -> ImuIn {
+    ImuIn {
+        t_s: r.t_s,
+        gyr_rad_s: m.apply(r.gyr_rad_s),
+        acc_m_s2: m.apply(r.acc_m_s2),
+    }
+}
+
+/// Median step of the first timestamps (the nominal period when meta.json has no rate).
+pub fn median_dt(t: impl Iterator<Item = f64>) -> Option<f64> {
+    let ts: Vec<f64> = t.take(1001).collect();
+    let mut d: Vec<f64> = ts
+        .windows(2)
+        .map(|w| w[1] - w[0])
+        .filter(|d| d.is_finite() && *d > 0.0)
+        .collect();
+    if d.is_empty() {
+        return None;
+    }
+    d.sort_by(f64::total_cmp);
+    Some(d[d.len() / 2])
+}
+
+fn read_gnss(path: &Path) -> Result<(Vec<GnssIn>, ReadReport)> {
+    let (rows, rep) = GnssReader::open(path)?.read_all()?;
+    Ok((
+        rows.iter()
+            .map(|g| GnssIn {
+                t_s: g.t_s,
+                vel_ned_m_s: g.vel_ned_m_s,
+            })
+            .collect(),
+        rep,
+    ))
+}
+
+/// Read a source completely.
+pub fn load(src: &Source) -> Result<Loaded> {
+    if let Some(layout_path) = &src.layout {
+        let Some(log) = &src.imu else {
+            bail!("--layout describes a user log: give the log with --imu FILE");
+        };
+        let layout = LogLayout::from_file(layout_path)?;
+        let user = layout.read_all(log)?;
+        let imu: Vec<ImuIn> = user
+            .imu
+            .iter()
+            .map(|r| imu_in(r, &Mount::identity()))
+            .collect();
+        let mut gnss: Vec<GnssIn> = user
+            .gnss
+            .iter()
+            .map(|g| GnssIn {
+                t_s: g.t_s,
+                vel_ned_m_s: g.vel_ned_m_s,
+            })
+            .collect();
+        let mut reports = vec![user.imu_report];
+        reports.extend(user.gnss_report);
+        if let Some(g) = &src.gnss {
+            let (v, rep) = read_gnss(g)?;
+            gnss = v;
+            reports.push(rep);
+        }
+        let truth = match &src.recording {
+            Some(dir) => read_truth(&Recording::open(dir)?)?,
+            None => None,
+        };
+        let nominal_dt_s = median_dt(imu.iter().map(|s| s.t_s))
+            .with_context(|| format!("{}: fewer than two increasing timestamps", log.display()))?;
+        return Ok(Loaded {
+            name: log.display().to_string(),
+            imu,
+            gnss,
+            truth,
+            nominal_dt_s,
+            reports,
+            frd_like: true,
+            mount: Mount::identity(),
+        });
+    }
+    let mount = mount_of(src.mount.as_deref())?;
+    let (name, imu_path, gnss_path, rec) = match &src.recording {
+        Some(dir) => {
+            let rec = Recording::open(dir)?;
+            let imu = src.imu.clone().unwrap_or_else(|| rec.imu_path.clone());
+            let gnss = src.gnss.clone().or_else(|| rec.gnss_path.clone());
+            (rec.name(), imu, gnss, Some(rec))
+        }
+        None => {
+            let Some(imu) = &src.imu else {
+                bail!("give a recording folder, or --imu FILE");
+            };
+            (
+                imu.display().to_string(),
+                imu.clone(),
+                src.gnss.clone(),
+                None,
+            )
+        }
+    };
+    let (rows, imu_rep) = cascade_ahrs_io::ImuReader::open(&imu_path)?.read_all()?;
+    let imu: Vec<ImuIn> = rows.iter().map(|r| imu_in(r, &mount)).collect();
+    let mut reports = vec![imu_rep];
+    let gnss = match &gnss_path {
+        Some(p) => {
+            let (v, rep) = read_gnss(p)?;
+            reports.push(rep);
+            v
+        }
+        None => Vec::new(),
+    };
+    let meta = rec.as_ref().and_then(|r| r.meta.as_ref());
+    let nominal_dt_s = meta
+        .and_then(|m| m.imu_rate_hz())
+        .filter(|r| *r > 0.0)
+        .map(|r| 1.0 / r)
+        .or_else(|| median_dt(imu.iter().map(|s| s.t_s)))
+        .with_context(|| {
+            format!(
+                "{}: fewer than two increasing timestamps",
+                imu_path.display()
+            )
+        })?;
+    let frd_like = src.mount.is_some() || meta.and_then(|m| m.sensor_is_frd()).unwrap_or(false);
+    let truth = match &rec {
+        Some(r) => read_truth(r)?,
+        None => None,
+    };
+    Ok(Loaded {
+        name,
+        imu,
+        gnss,
+        truth,
+        nominal_dt_s,
+        reports,
+        frd_like,
+        mount,
+    })
+}
+
+fn read_truth(rec: &Recording) -> Result<Option<Vec<TruthRow>>> {
+    match rec.truth()? {
+        Some(r) => Ok(Some(r.read_all()?.0)),
+        None => Ok(None),
+    }
+}
+
+/// Run the estimator over a loaded source.
+pub fn estimate(l: &Loaded, params: Params) -> Result<(Vec<EstOut>, ReplaySummary)> {
+    let mut est = Estimator::<f64>::new(params, l.nominal_dt_s)
+        .map_err(|e| anyhow::anyhow!("{}: {e}", l.name))?;
+    let mut out = Vec::with_capacity(l.imu.len());
+    let summary = replay::run(
+        &mut est,
+        l.imu.iter().copied(),
+        l.gnss.iter().copied(),
+        |o| out.push(*o),
+    );
+    Ok((out, summary))
+}
+
+/// Estimator outputs in the evaluation form. When a GNSS course initialised the heading
+/// somewhere in the run, the heading before that is not scored (NaN); without GNSS the
+/// yaw is the gyro heading from 0, scored after removing its initial offset.
+pub fn est_samples(out: &[EstOut]) -> Vec<EstSample> {
+    let absolute = out.iter().any(|o| o.has(Flags::HEADING_INITIALISED));
+    out.iter()
+        .map(|o| EstSample {
+            t_s: o.t_s,
+            roll_rad: o.roll_rad,
+            pitch_rad: o.pitch_rad,
+            yaw_rad: if absolute && !o.has(Flags::HEADING_INITIALISED) {
+                f64::NAN
+            } else {
+                o.yaw_rad
+            },
+            bias_rad_s: Some(o.bias_rad_s),
+            grav_sensor: Some(o.down_sensor),
+            accel_flag: o.has(Flags::ACCEL_DETECTED),
+            gnss_used: o.has(Flags::GNSS_USED),
+        })
+        .collect()
+}
+
+fn mat_mul(a: &[[f64; 3]; 3], b: &[[f64; 3]; 3]) -> [[f64; 3]; 3] {
+    let mut m = [[0.0; 3]; 3];
+    for i in 0..3 {
+        for j in 0..3 {
+            m[i][j] = (0..3).map(|k| a[i][k] * b[k][j]).sum();
+        }
+    }
+    m
+}
+
+fn quat_from_matrix(m: &[[f64; 3]; 3]) -> [f64; 4] {
+    // Shepperd's method, the largest of the four candidates for stability.
+    let tr = m[0][0] + m[1][1] + m[2][2];
+    let q = if tr > m[0][0].max(m[1][1]).max(m[2][2]) {
+        let s = (1.0 + tr).sqrt() * 2.0;
+        [
+            0.25 * s,
+            (m[2][1] - m[1][2]) / s,
+            (m[0][2] - m[2][0]) / s,
+            (m[1][0] - m[0][1]) / s,
+        ]
+    } else if m[0][0] >= m[1][1] && m[0][0] >= m[2][2] {
+        let s = (1.0 + m[0][0] - m[1][1] - m[2][2]).sqrt() * 2.0;
+        [
+            (m[2][1] - m[1][2]) / s,
+            0.25 * s,
+            (m[0][1] + m[1][0]) / s,
+            (m[0][2] + m[2][0]) / s,
+        ]
+    } else if m[1][1] >= m[2][2] {
+        let s = (1.0 + m[1][1] - m[0][0] - m[2][2]).sqrt() * 2.0;
+        [
+            (m[0][2] - m[2][0]) / s,
+            (m[0][1] + m[1][0]) / s,
+            0.25 * s,
+            (m[1][2] + m[2][1]) / s,
+        ]
+    } else {
+        let s = (1.0 + m[2][2] - m[0][0] - m[1][1]).sqrt() * 2.0;
+        [
+            (m[1][0] - m[0][1]) / s,
+            (m[0][2] + m[2][0]) / s,
+            (m[1][2] + m[2][1]) / s,
+            0.25 * s,
+        ]
+    };
+    if q[0] < 0.0 {
+        q.map(|v| -v)
+    } else {
+        q
+    }
+}
+
+/// Truth rows in the evaluation form, expressed in the body frame of the mount
+/// (`R_body = R_sensor Mᵀ`, bias `M b`); bias includes the Earth rate where given.
+pub fn truth_refs(rows: &[TruthRow], mount: &Mount) -> Vec<TruthRef> {
+    let m = mount.matrix;
+    let mt = [0, 1, 2].map(|i| [0, 1, 2].map(|j| m[j][i]));
+    let identity = m == Mount::identity().matrix;
+    rows.iter()
+        .map(|r| {
+            let q = r.q_wxyz.map(|q| {
+                if identity {
+                    q
+                } else {
+                    let rs = cascade_ahrs::math::dcm_from_quat(&q).0;
+                    quat_from_matrix(&mat_mul(&rs, &mt))
+                }
+            });
+            let bias = r.bgyr_rad_s.map(|b| {
+                let e = r.earth_rate_rad_s.unwrap_or([0.0; 3]);
+                mount.apply(cascade_ahrs_eval::effective_bias(b, e))
+            });
+            TruthRef {
+                t_s: r.t_s,
+                q_wxyz: q,
+                bias_rad_s: bias,
+                yaw_rate_rad_s: None,
+                movement: r.movement,
+            }
+        })
+        .collect()
+}
+
+/// Score an estimate against a loaded source's truth.
+pub fn score(l: &Loaded, est: &[EstSample]) -> Result<(RecordingMetrics, RecordingSeries)> {
+    let Some(truth) = &l.truth else {
+        bail!("{}: no truth.csv to score against", l.name);
+    };
+    let opts = RecordingOptions {
+        frd_like: l.frd_like,
+        heading_absolute: est.iter().any(|e| e.gnss_used),
+        ..RecordingOptions::default()
+    };
+    cascade_ahrs_eval::recording_evaluation(est, &truth_refs(truth, &l.mount), &opts)
+        .with_context(|| format!("scoring {}", l.name))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn quaternion_from_matrix_round_trips() {
+        for (r, p, y) in [
+            (0.1, 0.2, 0.3),
+            (3.0, -1.2, 2.0),
+            (-2.9, 0.1, -3.1),
+            (0.0, 0.0, 0.0),
+        ] {
+            let q = cascade_ahrs::math::quat_from_euler(r, p, y);
+            let m = cascade_ahrs::math::dcm_from_quat(&q).0;
+            let q2 = quat_from_matrix(&m);
+            for i in 0..4 {
+                assert!((q[i] - q2[i]).abs() < 1e-12, "{q:?} {q2:?}");
+            }
+        }
+    }
+
+    #[test]
+    fn mount_rotates_truth_into_body_frame() {
+        // A z-up sensor lying flat: sensor→NED is 180° about x; in the FRD body of the
+        // z_up_to_frd mount the body is level.
+        let q = cascade_ahrs::math::quat_from_euler(std::f64::consts::PI, 0.0, 0.5);
+        let row = TruthRow {
+            t_s: 0.0,
+            q_wxyz: Some(q),
+            euler_deg: None,
+            movement: None,
+            bgyr_rad_s: None,
+            earth_rate_rad_s: None,
+        };
+        let mount = Mount::preset("z_up_to_frd").unwrap_or_else(Mount::identity);
+        let t = truth_refs(&[row], &mount);
+        let e = t[0].euler_rad().unwrap_or([f64::NAN; 3]);
+        assert!(
+            e[0].abs() < 1e-12 && e[1].abs() < 1e-12 && (e[2] - 0.5).abs() < 1e-12,
+            "{e:?}"
+        );
+    }
+
+    #[test]
+    fn median_dt_ignores_faults() {
+        let t = [0.0, 0.01, 0.02, 0.02, 0.05, 0.06];
+        assert_eq!(median_dt(t.into_iter()), Some(0.01));
+        assert_eq!(median_dt([1.0].into_iter()), None);
+    }
+}

@@ -1,0 +1,121 @@
+//! Feed an IMU stream and a GNSS stream, merged by time, through the estimator.
+
+use cascade_ahrs::{Estimator, Flags, GnssOutcome, Params, Real};
+
+/// One IMU sample in SI units, sensor frame.
+#[derive(Clone, Copy, Debug)]
+pub struct ImuIn {
+    pub t_s: f64,
+    pub gyr_rad_s: [f64; 3],
+    pub acc_m_s2: [f64; 3],
+}
+
+/// One GNSS velocity fix, NED.
+#[derive(Clone, Copy, Debug)]
+pub struct GnssIn {
+    pub t_s: f64,
+    pub vel_ned_m_s: [f64; 3],
+}
+
+/// The estimator output after one IMU sample, SI units.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct EstOut {
+    pub t_s: f64,
+    pub roll_rad: f64,
+    pub pitch_rad: f64,
+    pub yaw_rad: f64,
+    pub roll_sigma_rad: f64,
+    pub pitch_sigma_rad: f64,
+    pub yaw_sigma_rad: f64,
+    pub bias_rad_s: [f64; 3],
+    pub bias_sigma_rad_s: [f64; 3],
+    pub down_sensor: [f64; 3],
+    pub accel_ext_m_s2: [f64; 3],
+    pub adaptive_noise_m2_s4: f64,
+    pub flags: u32,
+}
+
+impl EstOut {
+    pub fn has(&self, f: Flags) -> bool {
+        Flags(self.flags).contains(f)
+    }
+}
+
+/// Totals of one replay.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct ReplaySummary {
+    pub imu_samples: u64,
+    pub skipped: u64,
+    pub gaps: u64,
+    pub gnss_used: u64,
+    pub gnss_rejected: u64,
+    pub bias_updates: u64,
+}
+
+fn snapshot<T: Real>(est: &Estimator<T>, t_s: f64) -> EstOut {
+    let ((roll, pitch), (sr, sp)) = est.roll_pitch_with_sigma_rad();
+    let f = |v: T| v.to_f64();
+    let a3 = |a: [T; 3]| a.map(f);
+    EstOut {
+        t_s,
+        roll_rad: f(roll),
+        pitch_rad: f(pitch),
+        yaw_rad: f(est.yaw_rad()),
+        roll_sigma_rad: f(sr),
+        pitch_sigma_rad: f(sp),
+        yaw_sigma_rad: f(est.yaw_sigma_rad()),
+        bias_rad_s: a3(est.gyro_bias_rad_s()),
+        bias_sigma_rad_s: a3(est.gyro_bias_sigma_rad_s()),
+        down_sensor: a3(est.down_sensor()),
+        accel_ext_m_s2: a3(est.external_accel_m_s2()),
+        adaptive_noise_m2_s4: f(est.internals().adaptive_noise_m2_s4),
+        flags: est.flags().bits(),
+    }
+}
+
+/// Run the cascade over time-ordered streams. Each GNSS fix is applied right
+/// after the first IMU sample at or after its time (ALGORITHM.md §7). `sink`
+/// receives the output after every IMU sample (also skipped ones, flagged).
+pub fn run<T: Real>(
+    est: &mut Estimator<T>,
+    imu: impl IntoIterator<Item = ImuIn>,
+    gnss: impl IntoIterator<Item = GnssIn>,
+    mut sink: impl FnMut(&EstOut),
+) -> ReplaySummary {
+    let mut gnss = gnss.into_iter().peekable();
+    for s in imu {
+        let c = |a: [f64; 3]| a.map(T::from_f64);
+        est.update_imu(s.t_s, c(s.gyr_rad_s), c(s.acc_m_s2));
+        while let Some(fix) = gnss.peek() {
+            if fix.t_s <= s.t_s || !fix.t_s.is_finite() {
+                let _: GnssOutcome = est.update_gnss(fix.t_s, c(fix.vel_ned_m_s));
+                gnss.next();
+            } else {
+                break;
+            }
+        }
+        sink(&snapshot(est, s.t_s));
+    }
+    let k = est.counters();
+    ReplaySummary {
+        imu_samples: k.imu_used + k.skipped(),
+        skipped: k.skipped(),
+        gaps: k.gaps,
+        gnss_used: k.gnss_used,
+        gnss_rejected: k.gnss_rejected,
+        bias_updates: k.bias_updates,
+    }
+}
+
+/// Build an f64 estimator, run it and collect every output.
+pub fn run_collect(
+    params: Params,
+    dt_s: f64,
+    imu: impl IntoIterator<Item = ImuIn>,
+    gnss: impl IntoIterator<Item = GnssIn>,
+) -> Result<(Vec<EstOut>, ReplaySummary), cascade_ahrs::ParamError> {
+    let mut est = Estimator::<f64>::new(params, dt_s)?;
+    let mut out = Vec::new();
+    let summary = run(&mut est, imu, gnss, |o| out.push(*o));
+    Ok((out, summary))
+}

@@ -1,0 +1,79 @@
+//! Parameter studies on the simulator (ignored: run with
+//! `cargo test --release -p cascade-ahrs --test tuning -- --ignored --nocapture`).
+
+mod common;
+use cascade_ahrs::{Mode, Params};
+use cascade_ahrs_sim::{simulate, Profile, Scenario, SimConfig};
+use common::rmse;
+
+fn study(label: &str, f: impl Fn(Params) -> Params) {
+    let mut line = format!("{label:28}");
+    for seed in 1..=3 {
+        let run = simulate(&SimConfig::new(Scenario::S2, Profile::Consumer, seed));
+        let p = f(common::params_for(&run, Mode::Recommended));
+        let (_, m) = common::score(&run, p);
+        line += &format!(
+            " | r {:.3} p {:.3} y {:.3} bx {:.3} by {:.3} bz {:.3}",
+            rmse(&m.all.roll_deg),
+            rmse(&m.all.pitch_deg),
+            rmse(&m.all.yaw_deg),
+            rmse(&m.bias_x_deg_s),
+            rmse(&m.bias_y_deg_s),
+            rmse(&m.bias_z_deg_s)
+        );
+    }
+    println!("{line}");
+}
+
+#[test]
+#[ignore]
+fn s2_parameter_study() {
+    study("default", |p| p);
+    study("1-state heading (spec)", |p| Params {
+        heading_bias_state: false,
+        ..p
+    });
+    study("1-state kappa=1", |p| Params {
+        heading_bias_state: false,
+        gnss_deweight_factor: 1.0,
+        ..p
+    });
+    study("kappa=1", |p| Params {
+        gnss_deweight_factor: 1.0,
+        ..p
+    });
+    study("heading rw 3e-4", |p| Params {
+        heading_bias_random_walk_rad_s_sqrt_s: 3e-4,
+        ..p
+    });
+    study("heading rw 3e-5", |p| Params {
+        heading_bias_random_walk_rad_s_sqrt_s: 3e-5,
+        ..p
+    });
+    study("tilt exact", |p| Params {
+        tilt_propagation: cascade_ahrs::TiltPropagation::Exact,
+        ..p
+    });
+    study("bias window 2s", |p| Params {
+        bias_window_s: 2.0,
+        ..p
+    });
+}
+
+#[test]
+#[ignore]
+fn vehicle_trace() {
+    let run = simulate(&SimConfig::new(Scenario::Vehicle, Profile::Adis16488, 1));
+    let p = common::params_for(&run, Mode::Recommended);
+    println!("{:?}", p);
+    let out = common::run(&run, p);
+    for k in (0..run.imu.len()).step_by(1000) {
+        let e = &out.est[k];
+        let t = &run.truth[k];
+        println!(
+            "t {:7.2} roll {:8.3}/{:8.3} pitch {:8.3}/{:8.3} yaw {:8.3}/{:8.3} b {:?} flags {:b} speed {:.1}",
+            t.t_s, e.roll_rad.to_degrees(), t.roll_rad.to_degrees(), e.pitch_rad.to_degrees(), t.pitch_rad.to_degrees(),
+            e.yaw_rad.to_degrees(), t.yaw_rad.to_degrees(), e.bias_rad_s.map(|b| b.map(|v| (v.to_degrees()*1000.0).round()/1000.0)), out.flags[k].0, t.speed_m_s
+        );
+    }
+}
