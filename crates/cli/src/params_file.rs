@@ -6,8 +6,8 @@
 
 use anyhow::{bail, Result};
 use cascade_ahrs::{
-    BiasNoiseModel, BiasUpdate, DetectorThreshold, KaRule, Mode, Params, TiltPropagation,
-    WindowPropagation, YawRateSource,
+    BiasNoiseModel, BiasUpdate, DetectorThreshold, GyroInterpolation, KaRule, Mode, Params,
+    TiltPropagation, WindowPropagation, YawRateSource,
 };
 use std::path::Path;
 
@@ -122,6 +122,12 @@ fn entries() -> Vec<Entry> {
         bool_entry!(normalize_tilt, "normalise the down vector after predict and update (R-08)"),
         bool_entry!(tilt_bias_uncertainty, "add dt^2 [x]P_b[x]' to the tilt process noise (R-07)"),
         enum_entry!(tilt_propagation, "rotation step of the tilt prediction (eq. 14)", TiltPropagation { "first_order" => FirstOrder, "exact" => Exact }),
+        enum_entry!(gyro_interpolation, "gyro rate over a step: previous sample (paper) or midpoint", GyroInterpolation { "previous" => Previous, "midpoint" => Midpoint, "coning" => Coning }),
+        f64_entry!(adaptive_noise_max_m2_s4, "upper bound of the adaptive noise S_t [(m/s^2)^2]; inf = unbounded"),
+        f64_entry!(gyro_scale_uncertainty, "gyro scale-factor uncertainty 1-sigma [1] (0.01 = 1 %), tilt process noise"),
+        bool_entry!(adaptive_noise_from_raw, "with the low-pass, S_t also sees the unfiltered innovation"),
+        f64_entry!(adaptive_noise_raw_weight, "weight of the unfiltered innovation in S_t [1]"),
+        f64_entry!(accel_lowpass_s, "time constant of the gyro-carried low-pass on the tilt measurement [s]; 0 = off"),
         f64_entry!(tilt_accel_inflation_m2_s4, "R1 += alpha * this when acceleration is detected [(m/s^2)^2]; 0 = off"),
         f64_entry!(detector_window_s, "acceleration detector window T_det [s]"),
         Entry {
@@ -172,6 +178,11 @@ fn entries() -> Vec<Entry> {
         f64_entry!(bias_innovation_gate, "chi-square gate of the bias update [1]; inf = off"),
         f64_entry!(bias_limit_rad_s, "largest bias estimated per axis [rad/s] (numerical guard)"),
         f64_entry!(bias_accel_inflation_m2_s4, "lambda_b of eq. 44 [(m/s^2)^2]; inf = skip updates with alpha = 1"),
+        bool_entry!(rest_detection, "rest detection feeding the bias filter (extension)"),
+        f64_entry!(rest_gyro_threshold_rad_s, "rest: largest bias-corrected gyro norm [rad/s]"),
+        f64_entry!(rest_accel_threshold_m_s2, "rest: largest change of the gravity reading [m/s^2]"),
+        f64_entry!(rest_min_s, "rest: minimum duration and measurement interval [s]"),
+        f64_entry!(rest_noise_floor_rad_s, "rest: 1-sigma floor of the bias measurement [rad/s]"),
         f64_entry!(gnss_velocity_noise_m_s, "GNSS horizontal velocity noise sigma_v [m/s]; R_psi = (sigma_v/v_h)^2"),
         f64_entry!(gnss_min_speed_m_s, "speed gate v_min [m/s]"),
         f64_entry!(yaw_rate_threshold_rad_s, "yaw-rate gate r_th [rad/s]"),

@@ -34,6 +34,8 @@ impl Flags {
     pub const TILT_UPDATE_REJECTED: Flags = Flags(1 << 11);
     /// A bias update was rejected by the innovation gate on this sample.
     pub const BIAS_UPDATE_GATED: Flags = Flags(1 << 15);
+    /// The rest detector has confirmed a rest (extension, `rest.rs`).
+    pub const AT_REST: Flags = Flags(1 << 16);
     /// Skipped: NaN or infinite gyro, accelerometer or time.
     pub const SKIP_NON_FINITE: Flags = Flags(1 << 12);
     /// Skipped: accelerometer exactly zero on all axes.
@@ -97,6 +99,8 @@ pub struct Counters {
     pub bias_windows_skipped: u64,
     /// Bias updates rejected by the innovation gate.
     pub bias_updates_gated: u64,
+    /// Bias updates from rests.
+    pub rest_updates: u64,
 }
 
 impl Counters {

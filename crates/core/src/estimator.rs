@@ -5,8 +5,9 @@ use crate::diagnostics::{Counters, Flags, Internals, HEADING_VALID_MAX_SIGMA_RAD
 use crate::gyro_bias::{GyroBiasFilter, GyroBiasState};
 use crate::heading::{GnssOutcome, GnssReject, HeadingFilter, HeadingState};
 use crate::math::{quat_from_euler, Vec3};
-use crate::params::{Coefficients, ParamError, Params};
+use crate::params::{Coefficients, GyroInterpolation, ParamError, Params};
 use crate::real::Real;
+use crate::rest::{RestDetector, RestState};
 use crate::tilt::{TiltFilter, TiltState};
 
 /// Heading variance added per second of a time gap, rad²/s² (the gyro is not
@@ -25,14 +26,16 @@ pub struct State<T> {
     pub gyro_bias: GyroBiasState<T>,
     /// Filter 3.
     pub heading: HeadingState<T>,
+    /// Rest detector (extension).
+    pub rest: RestState<T>,
     /// A first valid IMU sample has been seen.
     pub initialised: bool,
     /// Time of the last accepted IMU sample, s.
     pub last_t_s: f64,
     /// Raw gyro of the last accepted sample (held over the next step), rad/s.
     pub last_gyr_rad_s: Vec3<T>,
-    /// Roll and pitch of the last accepted sample (for eq. 46), rad.
-    pub last_roll_pitch_rad: (T, T),
+    /// Down vector of the last accepted sample (roll and pitch for eq. 46).
+    pub last_down: Vec3<T>,
     /// Time of the last GNSS fix used, s.
     pub last_gnss_t_s: f64,
     /// Flags of the last sample.
@@ -60,10 +63,11 @@ pub struct Estimator<T: Real> {
     tilt: TiltFilter<T>,
     gyro_bias: GyroBiasFilter<T>,
     heading: HeadingFilter<T>,
+    rest: RestDetector<T>,
     initialised: bool,
     last_t_s: f64,
     last_gyr: Vec3<T>,
-    last_roll_pitch: (T, T),
+    last_down: Vec3<T>,
     last_gnss_t_s: f64,
     flags: Flags,
     counters: Counters,
@@ -82,11 +86,12 @@ impl<T: Real> Estimator<T> {
             tilt: TiltFilter::new(&coeffs),
             gyro_bias: GyroBiasFilter::new(&coeffs),
             heading: HeadingFilter::new(&coeffs),
+            rest: RestDetector::default(),
             coeffs,
             initialised: false,
             last_t_s: f64::NEG_INFINITY,
             last_gyr: Vec3::zero(),
-            last_roll_pitch: (T::ZERO, T::ZERO),
+            last_down: Vec3::e3(),
             last_gnss_t_s: f64::NEG_INFINITY,
             flags: Flags::empty(),
             counters: Counters::default(),
@@ -100,10 +105,11 @@ impl<T: Real> Estimator<T> {
         self.tilt = TiltFilter::new(c);
         self.gyro_bias = GyroBiasFilter::new(c);
         self.heading = HeadingFilter::new(c);
+        self.rest = RestDetector::default();
         self.initialised = false;
         self.last_t_s = f64::NEG_INFINITY;
         self.last_gyr = Vec3::zero();
-        self.last_roll_pitch = (T::ZERO, T::ZERO);
+        self.last_down = Vec3::e3();
         self.last_gnss_t_s = f64::NEG_INFINITY;
         self.flags = Flags::empty();
         self.counters = Counters::default();
@@ -130,7 +136,8 @@ impl<T: Real> Estimator<T> {
         let gyr = Vec3(gyr_rad_s);
         let acc = Vec3(acc_m_s2);
         let mut flags = self.flags;
-        for f in [
+        // per-sample bits start cleared; the state bits carry over
+        let per_sample = [
             Flags::GNSS_USED,
             Flags::GNSS_DEWEIGHTED,
             Flags::GNSS_REJECTED,
@@ -142,9 +149,10 @@ impl<T: Real> Estimator<T> {
             Flags::SKIP_NON_FINITE,
             Flags::SKIP_ZERO_ACCEL,
             Flags::SKIP_NON_INCREASING_TIME,
-        ] {
-            flags.set(f, false);
-        }
+        ]
+        .iter()
+        .fold(0u32, |m, f| m | f.0);
+        flags.0 &= !per_sample;
         let skip = if !t_s.is_finite() || !gyr.is_finite() || !acc.is_finite() {
             self.counters.skipped_non_finite += 1;
             Some(Flags::SKIP_NON_FINITE)
@@ -163,23 +171,23 @@ impl<T: Real> Estimator<T> {
             return flags;
         }
         self.counters.imu_used += 1;
-        let c = self.coeffs;
-        let p = self.params;
+        let c = &self.coeffs;
+        let p = &self.params;
         let y = -acc; // §1.3: y = −f
 
         if !self.initialised {
             // §8: x⁺_0 = y/|y|, P1_0, a⁺_0 = 0, b⁺_0 = 0, ψ held at 0 until GNSS.
-            self.tilt.initialise(&c, &y);
-            let alpha = self.detector.update(&c, t_s, y.norm());
-            self.detector.ka(&c, p.ka_rule);
+            self.tilt.initialise(c, &y);
+            let alpha = self.detector.update(c, t_s, y.norm());
+            self.detector.ka(c, p.ka_rule);
             let ev = self
                 .gyro_bias
-                .step(&p, &c, T::ZERO, &Vec3::zero(), &y, &Vec3::zero(), alpha);
+                .step(p, c, T::ZERO, &Vec3::zero(), &y, &Vec3::zero(), alpha);
             let _ = ev;
             self.initialised = true;
             self.last_t_s = t_s;
             self.last_gyr = gyr;
-            self.last_roll_pitch = crate::math::roll_pitch_from_down(&self.tilt.down());
+            self.last_down = self.tilt.down();
             flags.set(Flags::TILT_INITIALISED, true);
             flags.set(Flags::ACCEL_DETECTED, alpha);
             flags.set(
@@ -197,33 +205,45 @@ impl<T: Real> Estimator<T> {
             // Not integrated: the held gyro says nothing about the rotation in a gap.
             self.counters.gaps += 1;
             flags.set(Flags::GAP, true);
-            self.tilt.reopen(&c);
+            self.tilt.reopen(c);
             self.gyro_bias.abandon_window();
             self.detector.clear_window();
+            self.rest.clear();
             let s = T::from_f64(GAP_YAW_RATE_SIGMA_RAD_S * dt_s);
             self.heading.inflate(s * s);
         }
 
+        // The rate over the step: ω_{k−1} held (paper) or the midpoint of ω_{k−1}, ω_k.
+        let w_step = match p.gyro_interpolation {
+            GyroInterpolation::Previous => self.last_gyr,
+            GyroInterpolation::Midpoint => (self.last_gyr + gyr).scale(T::HALF),
+            // rotation vector of a linearly varying rate over the step, divided by Δt:
+            // (ω₀ + ω₁)/2 + Δt (ω₀ × ω₁)/12 (the second-order "coning" term)
+            GyroInterpolation::Coning => {
+                (self.last_gyr + gyr).scale(T::HALF)
+                    + self.last_gyr.cross(&gyr).scale(dt / T::from_f64(12.0))
+            }
+        };
         // 1–2. detector and k_a (§4, eq. 28)
-        let alpha = self.detector.update(&c, t_s, y.norm());
-        let ka = self.detector.ka(&c, p.ka_rule);
+        let alpha = self.detector.update(c, t_s, y.norm());
+        let ka = self.detector.ka(c, p.ka_rule);
         // 3. filter 1 predict with ω̂ = ω_G,k−1 − b̂_{k−1}; b̂ includes the
         //    heading filter's residual z bias when the 2-state heading filter is on.
         let b_prev = Vec3(self.gyro_bias_rad_s());
         if !gap {
-            let w_hat = self.last_gyr - b_prev;
-            self.tilt.predict(&p, &c, &w_hat, dt, &self.gyro_bias.cov());
+            let w_hat = w_step - b_prev;
+            self.tilt.predict(p, c, &w_hat, dt, &self.gyro_bias.cov());
         }
         // 4–5. filter 1 update, a⁺, roll/pitch (eqs. 20–29, 2, 3)
-        let ok = self.tilt.update(&p, &c, &y, ka, alpha);
+        let ok = self.tilt.update(p, c, &y, ka, alpha);
         flags.set(Flags::TILT_UPDATE_REJECTED, !ok);
         // 6. filter 2 (§5)
         let dt_bias = if gap { T::ZERO } else { dt };
         let ev = self.gyro_bias.step(
-            &p,
-            &c,
+            p,
+            c,
             dt_bias,
-            &self.last_gyr,
+            &w_step,
             &y,
             &self.tilt.state().accel_ext_m_s2,
             alpha,
@@ -237,19 +257,32 @@ impl<T: Real> Estimator<T> {
         if ev.gated {
             self.counters.bias_updates_gated += 1;
         }
+        // 6b. rest detection feeding filter 2 (extension, rest.rs)
+        let mut rest_updated = false;
+        if p.rest_detection && !gap {
+            let b = self.gyro_bias.bias();
+            if let Some(m) = self.rest.update(c, &gyr, &b, &y, dt) {
+                rest_updated = self
+                    .gyro_bias
+                    .rest_update(c, &m.mean_gyr_rad_s, m.duration_s);
+                if rest_updated {
+                    self.counters.rest_updates += 1;
+                }
+            }
+        }
         // 7. filter 3 predict with ω̂' = ω_G,k−1 − b̂_k and φ_{k−1}, θ_{k−1} (eq. 46)
         if !gap {
-            let w_hat = self.last_gyr - self.gyro_bias.bias();
-            let (roll_prev, pitch_prev) = self.last_roll_pitch;
+            let w_hat = w_step - self.gyro_bias.bias();
             let pbzz = self.gyro_bias.cov().0[2][2];
             self.heading
-                .predict(&p, &c, &w_hat, roll_prev, pitch_prev, dt, pbzz);
+                .predict_from_down(p, c, &w_hat, &self.last_down, dt, pbzz);
         }
-        self.last_roll_pitch = crate::math::roll_pitch_from_down(&self.tilt.down());
+        self.last_down = self.tilt.down();
         self.last_t_s = t_s;
         self.last_gyr = gyr;
         flags.set(Flags::ACCEL_DETECTED, alpha);
-        flags.set(Flags::BIAS_UPDATED, ev.updated);
+        flags.set(Flags::BIAS_UPDATED, ev.updated || rest_updated);
+        flags.set(Flags::AT_REST, self.rest.at_rest());
         flags.set(Flags::BIAS_UPDATE_GATED, ev.gated);
         flags.set(
             Flags::BIAS_WINDOW_ACTIVE,
@@ -265,7 +298,9 @@ impl<T: Real> Estimator<T> {
         flags.set(Flags::HEADING_INITIALISED, hs.initialised);
         flags.set(
             Flags::HEADING_VALID,
-            hs.initialised && self.heading.sigma().to_f64() < HEADING_VALID_MAX_SIGMA_RAD,
+            hs.initialised
+                && self.heading.variance().to_f64()
+                    < HEADING_VALID_MAX_SIGMA_RAD * HEADING_VALID_MAX_SIGMA_RAD,
         );
     }
 
@@ -402,10 +437,11 @@ impl<T: Real> Estimator<T> {
             tilt: *self.tilt.state(),
             gyro_bias: *self.gyro_bias.state(),
             heading: *self.heading.state(),
+            rest: *self.rest.state(),
             initialised: self.initialised,
             last_t_s: self.last_t_s,
             last_gyr_rad_s: self.last_gyr,
-            last_roll_pitch_rad: self.last_roll_pitch,
+            last_down: self.last_down,
             last_gnss_t_s: self.last_gnss_t_s,
             flags: self.flags,
             counters: self.counters,
@@ -418,10 +454,11 @@ impl<T: Real> Estimator<T> {
         self.tilt.set_state(s.tilt);
         self.gyro_bias.set_state(s.gyro_bias);
         self.heading.set_state(s.heading);
+        self.rest.set_state(s.rest);
         self.initialised = s.initialised;
         self.last_t_s = s.last_t_s;
         self.last_gyr = s.last_gyr_rad_s;
-        self.last_roll_pitch = s.last_roll_pitch_rad;
+        self.last_down = s.last_down;
         self.last_gnss_t_s = s.last_gnss_t_s;
         self.flags = s.flags;
         self.counters = s.counters;

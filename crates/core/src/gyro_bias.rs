@@ -123,6 +123,36 @@ impl<T: Real> GyroBiasFilter<T> {
         self.state.cov
     }
 
+    /// Direct bias measurement from a rest (`rest.rs`): `z = mean raw gyro`, `H = I`,
+    /// `R = (N_g²/T + σ_floor²) I`, with the same innovation gate. Returns whether it
+    /// was applied.
+    pub fn rest_update(&mut self, c: &Coefficients<T>, mean_gyr: &Vec3<T>, duration_s: T) -> bool {
+        let s = &mut self.state;
+        let r = Mat3::diag(c.gyro_psd / duration_s.max(T::EPSILON) + c.rest_floor_var);
+        let innov = *mean_gyr - s.bias_rad_s;
+        let sm = s.cov + r;
+        let Some(sm_inv) = sm.symmetrize().inverse_spd() else {
+            return false;
+        };
+        if !(innov.dot(&sm_inv.mul_vec(&innov)) <= c.bias_gate) {
+            return false;
+        }
+        let k = s.cov.mul_mat(&sm_inv);
+        let ik = Mat3::identity() - k;
+        let mut b = s.bias_rad_s + k.mul_vec(&innov);
+        for v in b.0.iter_mut() {
+            *v = v.clamp(-c.bias_limit, c.bias_limit);
+        }
+        let cov = ik.congruence(&s.cov) + k.congruence(&r);
+        if !b.is_finite() || !cov.is_finite() {
+            return false;
+        }
+        s.bias_rad_s = b;
+        s.cov = cov.condition_covariance(T::from_f64(COV_FLOOR));
+        s.updates = s.updates.saturating_add(1);
+        true
+    }
+
     /// Close the window without using it (after a gap).
     pub fn abandon_window(&mut self) {
         self.state.window = BiasWindow::closed();

@@ -109,6 +109,11 @@ impl<T: Real> HeadingFilter<T> {
         self.state.yaw_rad
     }
 
+    /// Heading variance, rad².
+    pub fn variance(&self) -> T {
+        self.state.cov[0][0]
+    }
+
     /// Heading 1σ, rad (at most π).
     pub fn sigma(&self) -> T {
         self.state.cov[0][0].max(T::ZERO).sqrt().min(T::PI)
@@ -134,23 +139,69 @@ impl<T: Real> HeadingFilter<T> {
         dt: T,
         bias_var_z: T,
     ) {
+        self.predict_trig(
+            p,
+            c,
+            w_hat,
+            roll.sin(),
+            roll.cos(),
+            pitch.cos(),
+            dt,
+            bias_var_z,
+        );
+    }
+
+    /// [`HeadingFilter::predict`] with φ and θ given by the previous down vector
+    /// `x = [−sin θ, cos θ sin φ, cos θ cos φ]` (no trigonometric function needed).
+    pub fn predict_from_down(
+        &mut self,
+        p: &Params,
+        c: &Coefficients<T>,
+        w_hat: &Vec3<T>,
+        down: &Vec3<T>,
+        dt: T,
+        bias_var_z: T,
+    ) {
+        let h = (down.0[1] * down.0[1] + down.0[2] * down.0[2]).sqrt();
+        let n = down.norm();
+        let (sf, cf, ct) = if h > T::ZERO && n > T::ZERO {
+            let ih = T::ONE / h;
+            (down.0[1] * ih, down.0[2] * ih, h / n)
+        } else {
+            (T::ZERO, T::ONE, T::ZERO)
+        };
+        self.predict_trig(p, c, w_hat, sf, cf, ct, dt, bias_var_z);
+    }
+
+    #[allow(clippy::too_many_arguments)]
+    fn predict_trig(
+        &mut self,
+        p: &Params,
+        c: &Coefficients<T>,
+        w_hat: &Vec3<T>,
+        sf: T,
+        cf: T,
+        cos_pitch: T,
+        dt: T,
+        bias_var_z: T,
+    ) {
         let s = &mut self.state;
-        let (sf, cf) = (roll.sin(), roll.cos());
-        let mut ct = pitch.cos();
+        let mut ct = cos_pitch;
         let min_c = T::from_f64(MIN_COS_PITCH);
         if ct.abs() < min_c {
             ct = if ct < T::ZERO { -min_c } else { min_c };
         }
-        let mut rate = (w_hat.0[1] * sf + w_hat.0[2] * cf) / ct; // eq. 46
+        let ict = T::ONE / ct;
+        let mut rate = (w_hat.0[1] * sf + w_hat.0[2] * cf) * ict; // eq. 46
         s.yaw_rate_rad_s = rate;
         s.body_rate_z_rad_s = w_hat.0[2];
         // Q_ψ = Δt²(σ_g² + P_b,zz)/cos²θ, σ_g² = N_g²/Δt (§6.1)
-        let q_psi = (c.gyro_psd * dt + dt * dt * bias_var_z.max(T::ZERO)) / (ct * ct);
+        let q_psi = (c.gyro_psd * dt + dt * dt * bias_var_z.max(T::ZERO)) * ict * ict;
         let p0 = s.cov;
         if p.heading_bias_state {
             // ψ̇ = ψ̇_gyro − b_z cos φ / cos θ; F = [[1, −Δt cos φ/cos θ], [0, 1]]
-            let f01 = -dt * cf / ct;
-            rate += s.bias_z_rad_s * (-cf / ct);
+            let f01 = -dt * cf * ict;
+            rate -= s.bias_z_rad_s * cf * ict;
             let a = p0[0][0] + f01 * (p0[1][0] + p0[0][1]) + f01 * f01 * p0[1][1];
             let b = p0[0][1] + f01 * p0[1][1];
             s.cov = [[a + q_psi, b], [b, p0[1][1] + c.heading_bias_rw_psd * dt]];

@@ -52,6 +52,7 @@ pub mod heading;
 pub mod math;
 pub mod params;
 pub mod real;
+pub mod rest;
 pub mod tilt;
 
 pub use diagnostics::{Counters, Flags, Internals};
@@ -59,7 +60,7 @@ pub use estimator::{Estimator, State};
 pub use heading::{GnssOutcome, GnssReject};
 pub use math::{Mat3, Vec3};
 pub use params::{
-    BiasNoiseModel, BiasUpdate, DetectorThreshold, KaRule, Mode, ParamError, Params,
-    TiltPropagation, WindowPropagation, YawRateSource,
+    BiasNoiseModel, BiasUpdate, DetectorThreshold, GyroInterpolation, KaRule, Mode, ParamError,
+    Params, TiltPropagation, WindowPropagation, YawRateSource,
 };
 pub use real::Real;

@@ -135,7 +135,7 @@ impl<T: Real> SubAssign for Vec3<T> {
 impl<T: Real> Neg for Vec3<T> {
     type Output = Self;
     fn neg(self) -> Self {
-        Vec3(self.0.map(|v| -v))
+        Vec3([-self.0[0], -self.0[1], -self.0[2]])
     }
 }
 impl<T: Real> From<[T; 3]> for Vec3<T> {
@@ -185,7 +185,13 @@ impl<T: Real> Mat3<T> {
     /// Multiply every element by a scalar.
     #[inline]
     pub fn scale(&self, s: T) -> Self {
-        Mat3(self.0.map(|r| r.map(|v| v * s)))
+        let mut m = *self;
+        for r in m.0.iter_mut() {
+            for v in r.iter_mut() {
+                *v *= s;
+            }
+        }
+        m
     }
     /// Matrix–vector product.
     #[inline]
@@ -209,10 +215,21 @@ impl<T: Real> Mat3<T> {
         }
         m
     }
-    /// `self · o · selfᵀ` (covariance congruence).
+    /// `self · o · selfᵀ` (covariance congruence); the result is exactly symmetric
+    /// when `o` is symmetric (only its upper triangle is computed and mirrored).
     #[inline]
     pub fn congruence(&self, o: &Self) -> Self {
-        self.mul_mat(o).mul_mat(&self.transpose())
+        let b = self.mul_mat(o);
+        let a = &self.0;
+        let mut m = Mat3::zero();
+        for i in 0..3 {
+            for j in i..3 {
+                let v = b.0[i][0] * a[j][0] + b.0[i][1] * a[j][1] + b.0[i][2] * a[j][2];
+                m.0[i][j] = v;
+                m.0[j][i] = v;
+            }
+        }
+        m
     }
     /// Trace.
     #[inline]
@@ -291,6 +308,30 @@ impl<T: Real> Mat3<T> {
         // A⁻¹ = L⁻ᵀ L⁻¹.
         Some(li.transpose().mul_mat(&li))
     }
+    /// Inverse of a symmetric positive-definite matrix by its adjugate (no square
+    /// roots). Returns `None` unless the determinant and the leading minors are
+    /// positive and the result is finite.
+    pub fn inverse_sym(&self) -> Option<Self> {
+        let a = &self.0;
+        let c00 = a[1][1] * a[2][2] - a[1][2] * a[2][1];
+        let c01 = a[1][2] * a[2][0] - a[1][0] * a[2][2];
+        let c02 = a[1][0] * a[2][1] - a[1][1] * a[2][0];
+        let det = a[0][0] * c00 + a[0][1] * c01 + a[0][2] * c02;
+        if !(a[0][0] > T::ZERO && c00 > T::ZERO && det > T::ZERO) {
+            return None;
+        }
+        let id = T::ONE / det;
+        let c11 = a[0][0] * a[2][2] - a[0][2] * a[2][0];
+        let c12 = a[0][1] * a[2][0] - a[0][0] * a[2][1];
+        let c22 = a[0][0] * a[1][1] - a[0][1] * a[1][0];
+        let m = Mat3([
+            [c00 * id, c01 * id, c02 * id],
+            [c01 * id, c11 * id, c12 * id],
+            [c02 * id, c12 * id, c22 * id],
+        ]);
+        m.is_finite().then_some(m)
+    }
+
     /// Convert to another precision through `f64`.
     pub fn cast<U: Real>(&self) -> Mat3<U> {
         Mat3(self.0.map(|r| r.map(|v| U::from_f64(v.to_f64()))))
@@ -328,22 +369,34 @@ impl<T: Real> Mul for Mat3<T> {
     }
 }
 
+/// Below this squared angle (0.05 rad, i.e. 570 °/s at 100 Hz per step) [`rotation_exp`]
+/// uses its Taylor series instead of `sin`/`cos` (same result to f64 round-off, cheaper).
+const ROTATION_SERIES_MAX_ANGLE_SQ: f64 = 0.05 * 0.05;
+
 /// Rotation matrix of the rotation vector `phi` (Rodrigues' formula): `Exp([phi×])`.
 pub fn rotation_exp<T: Real>(phi: &Vec3<T>) -> Mat3<T> {
     let th2 = phi.norm_sq();
-    let k = phi.skew();
-    let k2 = k.mul_mat(&k);
-    let (a, b) = if th2 < T::from_f64(1e-8) {
-        // Taylor series: sin θ/θ ≈ 1 − θ²/6, (1 − cos θ)/θ² ≈ 1/2 − θ²/24.
+    let (a, b) = if th2 < T::from_f64(ROTATION_SERIES_MAX_ANGLE_SQ) {
+        // Taylor series to θ⁴: sin θ/θ = 1 − θ²/6 + θ⁴/120, (1 − cos θ)/θ² = 1/2 − θ²/24 + θ⁴/720.
+        // The first omitted terms (θ⁶/5040, θ⁶/40320) are below 5e−16 for θ ≤ 0.05 rad.
+        let th4 = th2 * th2;
         (
-            T::ONE - th2 / T::from_f64(6.0),
-            T::HALF - th2 / T::from_f64(24.0),
+            T::ONE - th2 / T::from_f64(6.0) + th4 / T::from_f64(120.0),
+            T::HALF - th2 / T::from_f64(24.0) + th4 / T::from_f64(720.0),
         )
     } else {
         let th = th2.sqrt();
         (th.sin() / th, (T::ONE - th.cos()) / th2)
     };
-    Mat3::identity() + k.scale(a) + k2.scale(b)
+    // I + a[φ×] + b[φ×]², with [φ×]² = φφᵀ − |φ|² I (no matrix product needed)
+    let [x, y, z] = phi.0;
+    let (ax, ay, az) = (a * x, a * y, a * z);
+    let d = T::ONE - b * th2;
+    Mat3([
+        [d + b * x * x, b * x * y - az, b * x * z + ay],
+        [b * x * y + az, d + b * y * y, b * y * z - ax],
+        [b * x * z - ay, b * y * z + ax, d + b * z * z],
+    ])
 }
 
 /// Wrap an angle to `(−π, π]` (the one place angles are wrapped, R-22).
@@ -373,6 +426,19 @@ pub fn dcm_from_euler<T: Real>(roll: T, pitch: T, yaw: T) -> Mat3<T> {
         [sp * ct, sp * st * sf + cp * cf, sp * st * cf - cp * sf],
         [-st, ct * sf, ct * cf],
     ])
+}
+
+/// `s (|x|² I − x xᵀ)`: the rotation-noise covariance `−s [x×][x×]` of eq. 17 in closed form.
+pub fn perp_projector<T: Real>(x: &Vec3<T>, s: T) -> Mat3<T> {
+    let n2 = x.norm_sq();
+    let mut m = Mat3::zero();
+    for i in 0..3 {
+        for j in 0..3 {
+            let d = if i == j { n2 } else { T::ZERO };
+            m.0[i][j] = s * (d - x.0[i] * x.0[j]);
+        }
+    }
+    m
 }
 
 /// Roll and pitch from the third row `x = Cᵀe3` (eq. 2 with R-04, eq. 3 with R-05).
@@ -556,5 +622,8 @@ mod tests {
         assert!(mat_close(&a.mul_mat(&ai), &Mat3::identity(), 1e-12));
         let not_spd = Mat3([[1.0, 2.0, 0.0], [2.0, 1.0, 0.0], [0.0, 0.0, 1.0]]);
         assert!(not_spd.inverse_spd().is_none());
+        let ai2 = a.inverse_sym().unwrap_or_else(Mat3::zero);
+        assert!(mat_close(&a.mul_mat(&ai2), &Mat3::identity(), 1e-12));
+        assert!(not_spd.inverse_sym().is_none());
     }
 }

@@ -81,6 +81,18 @@ pub enum TiltPropagation {
     Exact,
 }
 
+/// Which gyro sample drives the step from sample k−1 to k.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum GyroInterpolation {
+    /// `ω_{k−1}` held over the step (forward Euler, as the paper's indices).
+    Previous,
+    /// `(ω_{k−1} + ω_k)/2` (midpoint of the two samples).
+    Midpoint,
+    /// The midpoint plus the second-order term `Δt (ω_{k−1} × ω_k)/12` of a rate that
+    /// varies linearly over the step.
+    Coning,
+}
+
 /// The yaw rate compared with the GNSS de-weighting threshold.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum YawRateSource {
@@ -140,6 +152,28 @@ pub struct Params {
     pub tilt_bias_uncertainty: bool,
     /// Rotation step of the tilt prediction. Default [`TiltPropagation::FirstOrder`] (eq. 14).
     pub tilt_propagation: TiltPropagation,
+    /// Gyro rate used over the step from sample k−1 to k. Default
+    /// [`GyroInterpolation::Previous`] (forward Euler, the paper's `t−1` indices).
+    pub gyro_interpolation: GyroInterpolation,
+    /// Upper bound of the adaptive noise `S_t` of eq. 27, (m/s²)². Default infinity
+    /// (unbounded, as the paper). A bound keeps the accelerometer correction from
+    /// vanishing during sustained vibration.
+    pub adaptive_noise_max_m2_s4: f64,
+    /// With the low-pass on, S_t also sees the unfiltered innovation (weighted by
+    /// `adaptive_noise_raw_weight`). Default false.
+    pub adaptive_noise_from_raw: bool,
+    /// Weight of the unfiltered innovation in S_t, in (0, 1]. Default 1.
+    pub adaptive_noise_raw_weight: f64,
+    /// Gyro scale-factor and misalignment uncertainty, 1σ, dimensionless (0.01 = 1 %).
+    /// Adds `(σ_sf |ω̂| Δt)² (|x|² I − x xᵀ)` to the tilt process noise each step, so the
+    /// tilt covariance grows during fast rotation. Default 0 (the paper models white
+    /// noise only).
+    pub gyro_scale_uncertainty: f64,
+    /// Time constant of a low-pass filter on the gravity reading, carried in the sensor
+    /// frame by the gyro (so rotation does not smear it), whose output replaces `y` in
+    /// the tilt measurement, s. Default 0 (off, as the paper). It averages vibration and
+    /// zero-mean accelerations before the adaptive noise sees them.
+    pub accel_lowpass_s: f64,
     /// Optional inflation `R1 += α λ_1 I` when acceleration is detected (§4.3), (m/s²)².
     /// Default 0 (off: the paper does not gate filter 1 with α).
     pub tilt_accel_inflation_m2_s4: f64,
@@ -186,6 +220,18 @@ pub struct Params {
     /// `λ_b` of eq. 44, (m/s²)²: `R_b += α λ_b I`. `f64::INFINITY` (default) skips
     /// the update when acceleration is detected at the window end; paper: 1.
     pub bias_accel_inflation_m2_s4: f64,
+
+    /// Rest detection feeding the bias filter (extension, `rest.rs`). Default false.
+    pub rest_detection: bool,
+    /// Rest: largest bias-corrected gyro norm, rad/s. Default 2 °/s.
+    pub rest_gyro_threshold_rad_s: f64,
+    /// Rest: largest change of the gravity reading from the start of the rest, m/s². Default 0.5.
+    pub rest_accel_threshold_m_s2: f64,
+    /// Rest: minimum duration, and the length of each rest measurement, s. Default 1.5.
+    pub rest_min_s: f64,
+    /// Rest: 1σ floor of the rest bias measurement (unmodelled tremor, drift), rad/s.
+    /// Default 0.02 °/s.
+    pub rest_noise_floor_rad_s: f64,
 
     // ---- heading filter (filter 3) ----
     /// GNSS horizontal velocity noise `σ_v` per axis, m/s: `R_ψ = (σ_v/v_h)²`. Default 0.05.
@@ -246,6 +292,12 @@ impl Params {
             normalize_tilt: true,
             tilt_bias_uncertainty: false,
             tilt_propagation: TiltPropagation::FirstOrder,
+            gyro_interpolation: GyroInterpolation::Previous,
+            adaptive_noise_max_m2_s4: f64::INFINITY,
+            accel_lowpass_s: 0.0,
+            gyro_scale_uncertainty: 0.0,
+            adaptive_noise_from_raw: false,
+            adaptive_noise_raw_weight: 1.0,
             tilt_accel_inflation_m2_s4: 0.0,
             detector_window_s: 0.25,
             detector_threshold: DetectorThreshold::Auto { margin_m_s2: 0.05 },
@@ -263,6 +315,11 @@ impl Params {
             bias_accel_inflation_m2_s4: f64::INFINITY,
             bias_innovation_gate: 16.27,
             bias_limit_rad_s: 0.35,
+            rest_detection: false,
+            rest_gyro_threshold_rad_s: 2.0 * DEG,
+            rest_accel_threshold_m_s2: 0.5,
+            rest_min_s: 1.5,
+            rest_noise_floor_rad_s: 0.02 * DEG,
             gnss_velocity_noise_m_s: 0.05,
             gnss_min_speed_m_s: 2.0,
             yaw_rate_threshold_rad_s: 3.0 * DEG,
@@ -368,6 +425,14 @@ pub struct Coefficients<T> {
     pub bias_limit: T,
     /// Innovation gate (χ²), infinite when off.
     pub bias_gate: T,
+    /// Rest gyro threshold, rad/s.
+    pub rest_gyro_threshold: T,
+    /// Rest accelerometer threshold, m/s².
+    pub rest_accel_threshold: T,
+    /// Rest interval, s.
+    pub rest_min_s: T,
+    /// Rest measurement floor variance, (rad/s)².
+    pub rest_floor_var: T,
     /// `σ_v²`, (m/s)².
     pub gnss_vel_var: T,
     /// `v_min`, m/s.
@@ -384,6 +449,12 @@ pub struct Coefficients<T> {
     pub ka0: T,
     /// Initial tilt variance.
     pub tilt_init_var: T,
+    /// `σ_sf²`.
+    pub gyro_scale_var: T,
+    /// Low-pass time constant of the tilt measurement, s (0 = off).
+    pub accel_lowpass_s: T,
+    /// Bound of `S_t`, (m/s²)².
+    pub adaptive_noise_max: T,
     /// `λ_1`, (m/s²)².
     pub tilt_accel_inflation: T,
     /// Innovation-averaging length.
@@ -523,6 +594,10 @@ impl Params {
             self.bias_innovation_gate > 0.0,
             "> 0 (infinity disables)",
         )?;
+        positive("rest_gyro_threshold_rad_s", self.rest_gyro_threshold_rad_s)?;
+        positive("rest_accel_threshold_m_s2", self.rest_accel_threshold_m_s2)?;
+        positive("rest_min_s", self.rest_min_s)?;
+        non_negative("rest_noise_floor_rad_s", self.rest_noise_floor_rad_s)?;
         positive("gnss_velocity_noise_m_s", self.gnss_velocity_noise_m_s)?;
         positive("gnss_min_speed_m_s", self.gnss_min_speed_m_s)?;
         non_negative("yaw_rate_threshold_rad_s", self.yaw_rate_threshold_rad_s)?;
@@ -578,6 +653,10 @@ impl Params {
             bias_accel_inflation: t(self.bias_accel_inflation_m2_s4),
             bias_limit: t(self.bias_limit_rad_s),
             bias_gate: t(self.bias_innovation_gate),
+            rest_gyro_threshold: t(self.rest_gyro_threshold_rad_s),
+            rest_accel_threshold: t(self.rest_accel_threshold_m_s2),
+            rest_min_s: t(self.rest_min_s),
+            rest_floor_var: t(self.rest_noise_floor_rad_s * self.rest_noise_floor_rad_s),
             gnss_vel_var: t(self.gnss_velocity_noise_m_s * self.gnss_velocity_noise_m_s),
             gnss_min_speed: t(self.gnss_min_speed_m_s),
             yaw_rate_threshold: t(self.yaw_rate_threshold_rad_s),
@@ -589,6 +668,9 @@ impl Params {
                 * self.heading_bias_random_walk_rad_s_sqrt_s),
             ka0: t(self.ka0),
             tilt_init_var: t(self.tilt_init_var),
+            adaptive_noise_max: t(self.adaptive_noise_max_m2_s4),
+            accel_lowpass_s: t(self.accel_lowpass_s),
+            gyro_scale_var: t(self.gyro_scale_uncertainty * self.gyro_scale_uncertainty),
             tilt_accel_inflation: t(self.tilt_accel_inflation_m2_s4),
             innovation_average: self.innovation_average_samples,
             max_gap_s: self.max_gap_s,

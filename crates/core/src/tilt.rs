@@ -31,7 +31,11 @@ fn guard<T: Real>(p: &Params, x: Vec3<T>) -> Vec3<T> {
     }
 }
 
-fn cap<T: Real>(m: Mat3<T>) -> Mat3<T> {
+fn cap<T: Real>(p: &Params, m: Mat3<T>) -> Mat3<T> {
+    if p.normalize_tilt {
+        // a unit state keeps P bounded: the guard is only needed without normalisation
+        return m;
+    }
     let c = T::from_f64(COV_CEILING);
     Mat3(m.0.map(|r| r.map(|v| v.clamp(-c, c))))
 }
@@ -55,6 +59,12 @@ pub struct TiltState<T> {
     pub innovation_sq_filled: usize,
     /// Next ring slot.
     pub innovation_sq_head: usize,
+    /// Low-passed gravity reading in the current sensor frame, m/s² (when enabled).
+    pub accel_lowpass_m_s2: Vec3<T>,
+    /// The low-pass holds a value (false after initialisation or a gap).
+    pub accel_lowpass_valid: bool,
+    /// Blend factor `β = Δt/(τ + Δt)` of the last step.
+    pub accel_lowpass_beta: T,
 }
 
 impl<T: Real> TiltState<T> {
@@ -69,6 +79,9 @@ impl<T: Real> TiltState<T> {
             innovation_sq_ring: [T::ZERO; INNOVATION_CAPACITY],
             innovation_sq_filled: 0,
             innovation_sq_head: 0,
+            accel_lowpass_m_s2: Vec3::zero(),
+            accel_lowpass_valid: false,
+            accel_lowpass_beta: T::ONE,
         }
     }
 }
@@ -106,6 +119,7 @@ impl<T: Real> TiltFilter<T> {
     /// Re-open the covariance (after a gap) without moving the state.
     pub fn reopen(&mut self, c: &Coefficients<T>) {
         self.state.cov = self.state.cov + Mat3::diag(c.tilt_init_var);
+        self.state.accel_lowpass_valid = false;
     }
 
     /// Prediction, eqs. 13–17, with the bias-corrected rate `ω̂ = ω_G − b̂`
@@ -126,14 +140,20 @@ impl<T: Real> TiltFilter<T> {
         };
         // eq. 17: Q = −Δt² x̃ Q_G x̃ = Δt² σ_g² (|x|² I − x xᵀ), σ_g² = N_g²/Δt.
         let x = s.down;
-        let xs = x.skew();
-        let mut q = xs.congruence(&Mat3::diag(c.gyro_psd * dt));
+        // plus the scale-factor term (σ_sf |ω̂| Δt)² (extension, docs/extensions.md)
+        let rate_var = c.gyro_psd * dt + c.gyro_scale_var * w_hat.norm_sq() * dt * dt;
+        let mut q = crate::math::perp_projector(&x, rate_var);
         if p.tilt_bias_uncertainty {
             // + Δt² x̃ P_b x̃ᵀ
-            q = q + xs.congruence(&bias_cov.scale(dt * dt));
+            q = q + x.skew().congruence(&bias_cov.scale(dt * dt));
         }
         s.down = guard(p, a.mul_vec(&x)); // R-08 normalisation in Recommended mode
-        s.cov = cap(a.congruence(&s.cov) + q).condition_covariance(T::from_f64(COV_FLOOR));
+        if c.accel_lowpass_s > T::ZERO {
+            // carry the low-passed reading into the new sensor frame like any NED-fixed vector
+            s.accel_lowpass_m_s2 = a.mul_vec(&s.accel_lowpass_m_s2);
+            s.accel_lowpass_beta = dt / (c.accel_lowpass_s + dt);
+        }
+        s.cov = cap(p, a.congruence(&s.cov) + q).condition_covariance(T::from_f64(COV_FLOOR));
     }
 
     /// Update, eqs. 20–29, with the gravity reading `y` (m/s²), the model gain `k_a`
@@ -150,56 +170,87 @@ impl<T: Real> TiltFilter<T> {
         let s = &mut self.state;
         let g = c.g;
         let three = T::from_f64(3.0);
+        // Optional low-pass of the gravity reading (extension, docs/extensions.md).
+        let mut accel_var = c.accel_var;
+        let y_raw = *y;
+        let y = if c.accel_lowpass_s > T::ZERO {
+            if s.accel_lowpass_valid {
+                let b = s.accel_lowpass_beta;
+                s.accel_lowpass_m_s2 += (*y - s.accel_lowpass_m_s2).scale(b);
+                // variance of white noise through the first-order low-pass
+                accel_var *= b / (T::TWO - b);
+            } else {
+                s.accel_lowpass_m_s2 = *y;
+                s.accel_lowpass_valid = true;
+            }
+            s.accel_lowpass_m_s2
+        } else {
+            *y
+        };
+        let y = &y;
         // eq. 20: z = y − k_a a⁺_{t−1}
         let z = *y - s.accel_ext_m_s2.scale(ka);
         // innovation e = z − H x⁻, H = g I (eq. 21)
         let e = z - s.down.scale(g);
         s.innovation_m_s2 = e;
 
-        // average eᵀe over the last N_S samples.
-        let ee = e.norm_sq();
+        // average eᵀe over the last N_S samples. With the low-pass and
+        // `adaptive_noise_from_raw`, S_t sees the unfiltered innovation: it reacts at
+        // once to the onset of a sustained acceleration.
+        let ee_now = if p.adaptive_noise_from_raw && c.accel_lowpass_s > T::ZERO {
+            let er = y_raw - s.accel_ext_m_s2.scale(ka) - s.down.scale(g);
+            // the low-pass passes a sustained acceleration whole but averages white noise
+            e.norm_sq()
+                .max(er.norm_sq() * T::from_f64(p.adaptive_noise_raw_weight))
+        } else {
+            e.norm_sq()
+        };
         let n_avg = c.innovation_average.clamp(1, INNOVATION_CAPACITY);
-        s.innovation_sq_ring[s.innovation_sq_head] = ee;
-        s.innovation_sq_head = (s.innovation_sq_head + 1) % n_avg;
-        if s.innovation_sq_filled < n_avg {
-            s.innovation_sq_filled += 1;
-        }
-        let mut ee_avg = T::ZERO;
-        for v in s.innovation_sq_ring.iter().take(s.innovation_sq_filled) {
-            ee_avg += *v;
-        }
-        ee_avg /= T::from_f64(s.innovation_sq_filled as f64);
+        let ee_avg = if n_avg == 1 {
+            ee_now
+        } else {
+            s.innovation_sq_ring[s.innovation_sq_head] = ee_now;
+            s.innovation_sq_head = (s.innovation_sq_head + 1) % n_avg;
+            if s.innovation_sq_filled < n_avg {
+                s.innovation_sq_filled += 1;
+            }
+            let mut sum = T::ZERO;
+            for v in s.innovation_sq_ring.iter().take(s.innovation_sq_filled) {
+                sum += *v;
+            }
+            sum / T::from_f64(s.innovation_sq_filled as f64)
+        };
 
         // eq. 26–27: S = (eᵀe − g² tr P1⁻ − tr R_A)/3 (R-09 sign), clamped ≥ 0.
         let tr_hph = g * g * s.cov.trace();
-        let tr_ra = three * c.accel_var;
+        let tr_ra = three * accel_var;
         let s_raw = if p.adaptive_noise_literal_sign {
             (ee_avg - tr_hph + tr_ra) / three // as printed
         } else {
             (ee_avg - tr_hph - tr_ra) / three
         };
-        s.adaptive_noise = s_raw.max(T::ZERO);
+        s.adaptive_noise = s_raw.max(T::ZERO).min(c.adaptive_noise_max);
         // eq. 23 with R_acc = S I (eq. 25), optional α inflation (§4.3).
-        let mut r1 = c.accel_var + s.adaptive_noise;
+        let mut r1 = accel_var + s.adaptive_noise;
         if accel_detected {
             r1 += c.tilt_accel_inflation;
         }
-        let r1m = Mat3::diag(r1);
-        // Sm = g² P1⁻ + R1, K = g P1⁻ Sm⁻¹
-        let sm = s.cov.scale(g * g) + r1m;
-        let Some(sm_inv) = sm.inverse_spd() else {
+        // Sm = g² P1⁻ + R1, K = g P1⁻ Sm⁻¹.
+        let sm = s.cov.scale(g * g) + Mat3::diag(r1);
+        let Some(sm_inv) = sm.inverse_sym() else {
             return false;
         };
-        let k = s.cov.scale(g).mul_mat(&sm_inv);
+        // R1 = r1·I commutes with P1⁻, so I − gK = r1 Sm⁻¹ and the Joseph form
+        // (I − gK) P⁻ (I − gK)ᵀ + K R1 Kᵀ reduces exactly to P⁺ = r1 Sm⁻¹ P⁻, which is
+        // symmetric positive definite by construction; then K = (g / r1) P⁺.
+        let cov = sm_inv.mul_mat(&s.cov).scale(r1).symmetrize();
+        let k = cov.scale(g / r1);
         let xp = guard(p, s.down + k.mul_vec(&e));
-                                                   // Joseph form: P⁺ = (I − gK) P⁻ (I − gK)ᵀ + K R1 Kᵀ
-        let ikh = Mat3::identity() - k.scale(g);
-        let cov = ikh.congruence(&s.cov) + k.congruence(&r1m);
         if !xp.is_finite() || !cov.is_finite() {
             return false;
         }
         s.down = xp;
-        s.cov = cap(cov).condition_covariance(T::from_f64(COV_FLOOR));
+        s.cov = cap(p, cov).condition_covariance(T::from_f64(COV_FLOOR));
         // eq. 29: a⁺ = y − g x⁺
         s.accel_ext_m_s2 = *y - s.down.scale(g);
         true

@@ -25,6 +25,101 @@ fn study(label: &str, f: impl Fn(Params) -> Params) {
     println!("{line}");
 }
 
+fn handheld(p: Params) -> Params {
+    Params {
+        tilt_propagation: cascade_ahrs::TiltPropagation::Exact,
+        gyro_interpolation: cascade_ahrs::GyroInterpolation::Midpoint,
+        accel_lowpass_s: 2.0,
+        gyro_scale_uncertainty: 0.01,
+        rest_detection: true,
+        ..p
+    }
+}
+
+fn vehicle_study(label: &str, f: impl Fn(Params) -> Params) {
+    let mut line = format!("V {label:26}");
+    for seed in 1..=3 {
+        let run = simulate(&SimConfig::new(Scenario::Vehicle, Profile::Adis16488, seed));
+        let p = f(common::params_for(&run, Mode::Recommended));
+        let (_, m) = common::score(&run, p);
+        line += &format!(
+            " | r {:.3} p {:.3} y {:.3} bz {:.3}",
+            rmse(&m.all.roll_deg),
+            rmse(&m.all.pitch_deg),
+            rmse(&m.all.yaw_deg),
+            rmse(&m.bias_z_deg_s)
+        );
+    }
+    println!("{line}");
+}
+
+#[test]
+#[ignore]
+fn handheld_extensions_on_vehicles() {
+    study("default", |p| p);
+    study("handheld set", handheld);
+    study("handheld raw w1", |p| Params {
+        adaptive_noise_from_raw: true,
+        ..handheld(p)
+    });
+    study("handheld raw w.1", |p| Params {
+        adaptive_noise_from_raw: true,
+        adaptive_noise_raw_weight: 0.1,
+        ..handheld(p)
+    });
+    study("lowpass only", |p| Params {
+        accel_lowpass_s: 2.0,
+        ..p
+    });
+    study("set lp1 ka0=0", |p| Params {
+        accel_lowpass_s: 1.0,
+        ka0: 0.0,
+        ..handheld(p)
+    });
+    study("set lp0.5 ka0=0", |p| Params {
+        accel_lowpass_s: 0.5,
+        ka0: 0.0,
+        ..handheld(p)
+    });
+    study("scale only", |p| Params {
+        gyro_scale_uncertainty: 0.01,
+        ..p
+    });
+    study("rest only", |p| Params {
+        rest_detection: true,
+        ..p
+    });
+    vehicle_study("default", |p| p);
+    vehicle_study("handheld set", handheld);
+    vehicle_study("handheld raw w1", |p| Params {
+        adaptive_noise_from_raw: true,
+        ..handheld(p)
+    });
+    vehicle_study("handheld raw w.1", |p| Params {
+        adaptive_noise_from_raw: true,
+        adaptive_noise_raw_weight: 0.1,
+        ..handheld(p)
+    });
+    vehicle_study("set lp1 ka0=0", |p| Params {
+        accel_lowpass_s: 1.0,
+        ka0: 0.0,
+        ..handheld(p)
+    });
+    vehicle_study("set lp0.5 ka0=0", |p| Params {
+        accel_lowpass_s: 0.5,
+        ka0: 0.0,
+        ..handheld(p)
+    });
+    vehicle_study("lowpass only", |p| Params {
+        accel_lowpass_s: 2.0,
+        ..p
+    });
+    vehicle_study("rest only", |p| Params {
+        rest_detection: true,
+        ..p
+    });
+}
+
 #[test]
 #[ignore]
 fn s2_parameter_study() {
