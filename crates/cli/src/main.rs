@@ -1,6 +1,7 @@
 //! `cascade-ahrs`: the command line of the cascade attitude estimator.
 
 mod commands;
+mod compare;
 mod demo;
 mod figures;
 mod logs;
@@ -103,6 +104,24 @@ enum Command {
         #[arg(long, default_value = "recommended", value_parser = parse_mode)]
         mode: Mode,
     },
+    /// Run every baseline and peer filter on scenarios or recordings and compare their errors and cost
+    Compare {
+        /// Scenario names (s2, s1, vehicle) or recording folders / folders holding recordings
+        #[arg(required = true)]
+        inputs: Vec<String>,
+        /// Print one JSON object per input instead of tables
+        #[arg(long)]
+        json: bool,
+        /// Write SVG figures (inclination and heading errors of every filter) into this folder
+        #[arg(long)]
+        plot: Option<PathBuf>,
+        /// Random seed of simulated scenarios
+        #[arg(long, default_value_t = 1)]
+        seed: u64,
+        /// Sensor profile of simulated scenarios (default: consumer for s2/s1, adis16488 for vehicle)
+        #[arg(long)]
+        profile: Option<Profile>,
+    },
     /// Simulate a scenario and write it in the layout of ../shared/data (imu.csv, gnss.csv, truth.csv, meta.json)
     Simulate {
         /// Scenario (s2, s1, vehicle)
@@ -190,6 +209,19 @@ fn main() -> Result<()> {
             scenario,
             json,
             out,
+        }),
+        Command::Compare {
+            inputs,
+            json,
+            plot,
+            seed,
+            profile,
+        } => compare::compare(&compare::CompareOptions {
+            inputs,
+            json,
+            plot,
+            seed,
+            profile,
         }),
         Command::Simulate {
             scenario,
