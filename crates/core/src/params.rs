@@ -150,10 +150,12 @@ pub struct Params {
     pub normalize_tilt: bool,
     /// Add the bias uncertainty to the tilt process noise, `Δt² x̃ P_b x̃ᵀ`. Default false.
     pub tilt_bias_uncertainty: bool,
-    /// Rotation step of the tilt prediction. Default [`TiltPropagation::FirstOrder`] (eq. 14).
+    /// Rotation step of the tilt prediction. Default [`TiltPropagation::Exact`]
+    /// (Paper: [`TiltPropagation::FirstOrder`], eq. 14); see docs/extensions.md.
     pub tilt_propagation: TiltPropagation,
     /// Gyro rate used over the step from sample k−1 to k. Default
-    /// [`GyroInterpolation::Previous`] (forward Euler, the paper's `t−1` indices).
+    /// [`GyroInterpolation::Midpoint`] (Paper: [`GyroInterpolation::Previous`], forward
+    /// Euler with the paper's `t−1` indices).
     pub gyro_interpolation: GyroInterpolation,
     /// Upper bound of the adaptive noise `S_t` of eq. 27, (m/s²)². Default infinity
     /// (unbounded, as the paper). A bound keeps the accelerometer correction from
@@ -166,8 +168,8 @@ pub struct Params {
     pub adaptive_noise_raw_weight: f64,
     /// Gyro scale-factor and misalignment uncertainty, 1σ, dimensionless (0.01 = 1 %).
     /// Adds `(σ_sf |ω̂| Δt)² (|x|² I − x xᵀ)` to the tilt process noise each step, so the
-    /// tilt covariance grows during fast rotation. Default 0 (the paper models white
-    /// noise only).
+    /// tilt covariance grows during fast rotation. Default 0.01 (Paper: 0, white noise
+    /// only).
     pub gyro_scale_uncertainty: f64,
     /// Time constant of a low-pass filter on the gravity reading, carried in the sensor
     /// frame by the gyro (so rotation does not smear it), whose output replaces `y` in
@@ -221,7 +223,8 @@ pub struct Params {
     /// the update when acceleration is detected at the window end; paper: 1.
     pub bias_accel_inflation_m2_s4: f64,
 
-    /// Rest detection feeding the bias filter (extension, `rest.rs`). Default false.
+    /// Rest detection feeding the bias filter (extension, `rest.rs`). Default true
+    /// (Paper: false).
     pub rest_detection: bool,
     /// Rest: largest bias-corrected gyro norm, rad/s. Default 2 °/s.
     pub rest_gyro_threshold_rad_s: f64,
@@ -291,11 +294,11 @@ impl Params {
             adaptive_noise_literal_sign: false,
             normalize_tilt: true,
             tilt_bias_uncertainty: false,
-            tilt_propagation: TiltPropagation::FirstOrder,
-            gyro_interpolation: GyroInterpolation::Previous,
+            tilt_propagation: TiltPropagation::Exact,
+            gyro_interpolation: GyroInterpolation::Midpoint,
             adaptive_noise_max_m2_s4: f64::INFINITY,
             accel_lowpass_s: 0.0,
-            gyro_scale_uncertainty: 0.0,
+            gyro_scale_uncertainty: 0.01,
             adaptive_noise_from_raw: false,
             adaptive_noise_raw_weight: 1.0,
             tilt_accel_inflation_m2_s4: 0.0,
@@ -315,7 +318,7 @@ impl Params {
             bias_accel_inflation_m2_s4: f64::INFINITY,
             bias_innovation_gate: 16.27,
             bias_limit_rad_s: 0.35,
-            rest_detection: false,
+            rest_detection: true,
             rest_gyro_threshold_rad_s: 2.0 * DEG,
             rest_accel_threshold_m_s2: 0.5,
             rest_min_s: 1.5,
@@ -352,6 +355,10 @@ impl Params {
             bias_accel_inflation_m2_s4: 1.0,
             heading_bias_state: false,
             bias_innovation_gate: f64::INFINITY,
+            tilt_propagation: TiltPropagation::FirstOrder,
+            gyro_interpolation: GyroInterpolation::Previous,
+            gyro_scale_uncertainty: 0.0,
+            rest_detection: false,
             ..Self::recommended()
         }
     }

@@ -211,9 +211,10 @@ proptest! {
     #[test]
     fn rotating_scenario_about_vertical_changes_only_heading(offset_deg in -180.0f64..180.0) {
         /// The IMU data are identical; roll and pitch differ only through the z bias the
-        /// heading filter learns from the (differently drawn) GNSS noise: we see at most
-        /// 0.02°, so 0.05° bounds it, while a frame error would give whole degrees.
-        const TILT_TOL_DEG: f64 = 0.05;
+        /// heading filter learns from the (differently drawn) GNSS noise, which filter 1
+        /// and the rest detector use: we see at most 0.06°, so 0.15° bounds it, while a
+        /// frame error would give whole degrees.
+        const TILT_TOL_DEG: f64 = 0.15;
         /// GNSS noise drawn in NED axes differs in the rotated run, so the two heading
         /// errors (RMSE ≈ 0.07° each) are nearly independent: their difference has an RMS
         /// of about √2·0.07 ≈ 0.1°. 0.2° bounds that; a frame error gives tens of degrees.

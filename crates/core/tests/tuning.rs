@@ -55,6 +55,34 @@ fn vehicle_study(label: &str, f: impl Fn(Params) -> Params) {
 
 #[test]
 #[ignore]
+fn heading_filter_with_new_defaults() {
+    study("defaults (2-state)", |p| p);
+    study("1-state", |p| Params {
+        heading_bias_state: false,
+        ..p
+    });
+    study("1-state kappa 1", |p| Params {
+        heading_bias_state: false,
+        gnss_deweight_factor: 1.0,
+        ..p
+    });
+    study("2-state rw 1e-4", |p| Params {
+        heading_bias_random_walk_rad_s_sqrt_s: 1e-4,
+        ..p
+    });
+    study("2-state no rest", |p| Params {
+        rest_detection: false,
+        ..p
+    });
+    vehicle_study("defaults (2-state)", |p| p);
+    vehicle_study("1-state", |p| Params {
+        heading_bias_state: false,
+        ..p
+    });
+}
+
+#[test]
+#[ignore]
 fn handheld_extensions_on_vehicles() {
     study("default", |p| p);
     study("handheld set", handheld);
@@ -70,6 +98,15 @@ fn handheld_extensions_on_vehicles() {
     study("lowpass only", |p| Params {
         accel_lowpass_s: 2.0,
         ..p
+    });
+    study("rest ex mid sf", |p| Params {
+        accel_lowpass_s: 0.0,
+        ..handheld(p)
+    });
+    study("rest ex mid", |p| Params {
+        accel_lowpass_s: 0.0,
+        gyro_scale_uncertainty: 0.0,
+        ..handheld(p)
     });
     study("set lp1 ka0=0", |p| Params {
         accel_lowpass_s: 1.0,
@@ -98,6 +135,10 @@ fn handheld_extensions_on_vehicles() {
     vehicle_study("handheld raw w.1", |p| Params {
         adaptive_noise_from_raw: true,
         adaptive_noise_raw_weight: 0.1,
+        ..handheld(p)
+    });
+    vehicle_study("rest ex mid sf", |p| Params {
+        accel_lowpass_s: 0.0,
         ..handheld(p)
     });
     vehicle_study("set lp1 ka0=0", |p| Params {
