@@ -347,6 +347,8 @@ pub fn eval(opts: &EvalOptions, params: Params) -> Result<()> {
         bail!("--est gives the estimate of one recording: name exactly one recording");
     }
     let bar = progress::bar(dirs.len() as u64, "evaluating");
+    let start = std::time::Instant::now();
+    let mut imu_rows = 0usize;
     let mut records = Vec::new();
     for dir in &dirs {
         bar.set_message(dir.display().to_string());
@@ -356,6 +358,7 @@ pub fn eval(opts: &EvalOptions, params: Params) -> Result<()> {
             ..Source::default()
         };
         let (loaded, out, m, series) = eval_one(&src, opts.est.as_deref(), params)?;
+        imu_rows += loaded.imu.len();
         if !opts.json {
             print_reports(&loaded.reports);
         }
@@ -373,10 +376,17 @@ pub fn eval(opts: &EvalOptions, params: Params) -> Result<()> {
         bar.inc(1);
     }
     bar.finish_and_clear();
+    let secs = start.elapsed().as_secs_f64();
     if opts.json {
         println!("{}", serde_json::to_string_pretty(&records)?);
     } else {
         println!("{}", eval_table(&records).render());
+        // the reading-cost figure of the README (plots excluded when --plot is given)
+        eprintln!(
+            "read, estimated and scored {imu_rows} IMU rows in {secs:.3} s ({:.2} M rows/s, one thread{})",
+            imu_rows as f64 / secs.max(1e-9) / 1e6,
+            if opts.plot.is_some() { ", including plots" } else { "" }
+        );
     }
     Ok(())
 }
