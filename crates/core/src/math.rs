@@ -259,6 +259,39 @@ impl<T: Real> Mat3<T> {
         }
         m
     }
+    /// `self · o` for two symmetric matrices that commute, so that the product is
+    /// symmetric: only the upper triangle is computed, then mirrored.
+    #[inline]
+    pub fn mul_sym(&self, o: &Self) -> Self {
+        let a = &self.0;
+        let b = &o.0;
+        let mut m = Mat3::zero();
+        for i in 0..3 {
+            for j in i..3 {
+                let v = a[i][0] * b[0][j] + a[i][1] * b[1][j] + a[i][2] * b[2][j];
+                m.0[i][j] = v;
+                m.0[j][i] = v;
+            }
+        }
+        m
+    }
+    /// Raise diagonal elements below `floor` (or NaN) to `floor`, for a matrix that is
+    /// already exactly symmetric.
+    #[inline]
+    pub fn floor_diag(&self, floor: T) -> Self {
+        let mut m = *self;
+        for i in 0..3 {
+            if !(m.0[i][i] >= floor) {
+                m.0[i][i] = floor;
+            }
+        }
+        m
+    }
+    /// `true` when the diagonal is finite.
+    #[inline]
+    pub fn diag_finite(&self) -> bool {
+        self.0[0][0].is_finite() && self.0[1][1].is_finite() && self.0[2][2].is_finite()
+    }
     /// Column `j`.
     pub fn col(&self, j: usize) -> Vec3<T> {
         Vec3([self.0[0][j], self.0[1][j], self.0[2][j]])

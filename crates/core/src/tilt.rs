@@ -153,7 +153,7 @@ impl<T: Real> TiltFilter<T> {
             s.accel_lowpass_m_s2 = a.mul_vec(&s.accel_lowpass_m_s2);
             s.accel_lowpass_beta = dt / (c.accel_lowpass_s + dt);
         }
-        s.cov = cap(p, a.congruence(&s.cov) + q).condition_covariance(T::from_f64(COV_FLOOR));
+        s.cov = cap(p, a.congruence(&s.cov) + q).floor_diag(T::from_f64(COV_FLOOR));
     }
 
     /// Update, eqs. 20–29, with the gravity reading `y` (m/s²), the model gain `k_a`
@@ -243,14 +243,13 @@ impl<T: Real> TiltFilter<T> {
         // R1 = r1·I commutes with P1⁻, so I − gK = r1 Sm⁻¹ and the Joseph form
         // (I − gK) P⁻ (I − gK)ᵀ + K R1 Kᵀ reduces exactly to P⁺ = r1 Sm⁻¹ P⁻, which is
         // symmetric positive definite by construction; then K = (g / r1) P⁺.
-        let cov = sm_inv.mul_mat(&s.cov).scale(r1).symmetrize();
-        let k = cov.scale(g / r1);
-        let xp = guard(p, s.down + k.mul_vec(&e));
-        if !xp.is_finite() || !cov.is_finite() {
+        let cov = sm_inv.mul_sym(&s.cov).scale(r1);
+        let xp = guard(p, s.down + cov.mul_vec(&e).scale(g / r1)); // K e, R-08
+        if !xp.is_finite() || !cov.diag_finite() {
             return false;
         }
         s.down = xp;
-        s.cov = cap(p, cov).condition_covariance(T::from_f64(COV_FLOOR));
+        s.cov = cap(p, cov).floor_diag(T::from_f64(COV_FLOOR));
         // eq. 29: a⁺ = y − g x⁺
         s.accel_ext_m_s2 = *y - s.down.scale(g);
         true
