@@ -188,6 +188,7 @@ fn entries() -> Vec<Entry> {
         f64_entry!(yaw_rate_threshold_rad_s, "yaw-rate gate r_th [rad/s]"),
         enum_entry!(yaw_rate_source, "rate compared with r_th (R-22)", YawRateSource { "euler_rate" => EulerRate, "body_z" => BodyZ }),
         f64_entry!(gnss_deweight_factor, "GNSS de-weighting factor kappa during fast yaw [1], >= 1"),
+        bool_entry!(gnss_accel_compensation, "subtract the GNSS-differenced kinematic acceleration from the tilt measurement"),
         bool_entry!(heading_bias_state, "2-state heading filter [psi, b_z] (section 6)"),
         f64_entry!(heading_bias_init_sigma_rad_s, "initial 1-sigma of the heading filter's z bias [rad/s]"),
         f64_entry!(heading_bias_random_walk_rad_s_sqrt_s, "random walk of the heading filter's z bias [rad/s/sqrt(s)]"),

@@ -10,6 +10,11 @@ use crate::real::Real;
 use crate::rest::{RestDetector, RestState};
 use crate::tilt::{TiltFilter, TiltState};
 
+/// GNSS acceleration is differenced only from fixes at most this far apart, s.
+const GNSS_ACCEL_MAX_SPACING_S: f64 = 0.5;
+/// ... and used for this long after the newer fix, s.
+const GNSS_ACCEL_MAX_AGE_S: f64 = 0.5;
+
 /// Heading variance added per second of a time gap, rad²/s² (the gyro is not
 /// integrated across a gap; 0.5 rad/s 1σ of unknown rotation).
 const GAP_YAW_RATE_SIGMA_RAD_S: f64 = 0.5;
@@ -42,6 +47,10 @@ pub struct State<T> {
     pub flags: Flags,
     /// Running totals.
     pub counters: Counters,
+    /// Last valid GNSS fix `(t_s, NED velocity)`, for the acceleration estimate.
+    pub gnss_prev: Option<(f64, Vec3<T>)>,
+    /// NED acceleration from the last two fixes `(t_s of the newer fix, m/s²)`.
+    pub gnss_accel: Option<(f64, Vec3<T>)>,
 }
 
 /// The three-filter cascade, generic over `f32`/`f64`.
@@ -71,6 +80,8 @@ pub struct Estimator<T: Real> {
     last_gnss_t_s: f64,
     flags: Flags,
     counters: Counters,
+    gnss_prev: Option<(f64, Vec3<T>)>,
+    gnss_accel: Option<(f64, Vec3<T>)>,
 }
 
 impl<T: Real> Estimator<T> {
@@ -95,6 +106,8 @@ impl<T: Real> Estimator<T> {
             last_gnss_t_s: f64::NEG_INFINITY,
             flags: Flags::empty(),
             counters: Counters::default(),
+            gnss_prev: None,
+            gnss_accel: None,
         })
     }
 
@@ -113,6 +126,8 @@ impl<T: Real> Estimator<T> {
         self.last_gnss_t_s = f64::NEG_INFINITY;
         self.flags = Flags::empty();
         self.counters = Counters::default();
+        self.gnss_prev = None;
+        self.gnss_accel = None;
     }
 
     /// The parameters in use.
@@ -235,7 +250,20 @@ impl<T: Real> Estimator<T> {
             self.tilt.predict(p, c, &w_hat, dt, &self.gyro_bias.cov());
         }
         // 4–5. filter 1 update, a⁺, roll/pitch (eqs. 20–29, 2, 3)
-        let ok = self.tilt.update(p, c, &y, ka, alpha);
+        // Optional GNSS acceleration compensation (extension): y + Cᵀaⁿ = g x.
+        let y_tilt = match self.gnss_accel {
+            Some((ta, an))
+                if p.gnss_accel_compensation
+                    && t_s - ta < GNSS_ACCEL_MAX_AGE_S
+                    && self.heading.state().initialised =>
+            {
+                let (roll, pitch) = crate::math::roll_pitch_from_down(&self.tilt.down());
+                let cm = crate::math::dcm_from_euler(roll, pitch, self.heading.yaw());
+                y + cm.transpose().mul_vec(&an)
+            }
+            _ => y,
+        };
+        let ok = self.tilt.update(p, c, &y_tilt, ka, alpha);
         flags.set(Flags::TILT_UPDATE_REJECTED, !ok);
         // 6. filter 2 (§5)
         let dt_bias = if gap { T::ZERO } else { dt };
@@ -320,6 +348,15 @@ impl<T: Real> Estimator<T> {
         } else {
             self.heading.correct(&self.params, &self.coeffs, &v)
         };
+        if t_s.is_finite() && v.is_finite() {
+            if let Some((tp, vp)) = self.gnss_prev {
+                let dt = t_s - tp;
+                if dt > 0.0 && dt <= GNSS_ACCEL_MAX_SPACING_S {
+                    self.gnss_accel = Some((t_s, (v - vp).scale(T::ONE / T::from_f64(dt))));
+                }
+            }
+            self.gnss_prev = Some((t_s, v));
+        }
         let mut flags = self.flags;
         match out {
             GnssOutcome::Used { deweighted, .. } => {
@@ -445,6 +482,8 @@ impl<T: Real> Estimator<T> {
             last_gnss_t_s: self.last_gnss_t_s,
             flags: self.flags,
             counters: self.counters,
+            gnss_prev: self.gnss_prev,
+            gnss_accel: self.gnss_accel,
         }
     }
 
@@ -462,5 +501,7 @@ impl<T: Real> Estimator<T> {
         self.last_gnss_t_s = s.last_gnss_t_s;
         self.flags = s.flags;
         self.counters = s.counters;
+        self.gnss_prev = s.gnss_prev;
+        self.gnss_accel = s.gnss_accel;
     }
 }

@@ -173,8 +173,9 @@ pub struct Params {
     pub gyro_scale_uncertainty: f64,
     /// Time constant of a low-pass filter on the gravity reading, carried in the sensor
     /// frame by the gyro (so rotation does not smear it), whose output replaces `y` in
-    /// the tilt measurement, s. Default 0 (off, as the paper). It averages vibration and
-    /// zero-mean accelerations before the adaptive noise sees them.
+    /// the tilt measurement, s. It averages vibration and
+    /// zero-mean accelerations before the adaptive noise sees them. Default 2 s
+    /// (Paper: 0, off); see docs/extensions.md.
     pub accel_lowpass_s: f64,
     /// Optional inflation `R1 += α λ_1 I` when acceleration is detected (§4.3), (m/s²)².
     /// Default 0 (off: the paper does not gate filter 1 with α).
@@ -247,6 +248,10 @@ pub struct Params {
     pub yaw_rate_source: YawRateSource,
     /// GNSS de-weighting factor κ during fast yaw (≥ 1). Default 10.
     pub gnss_deweight_factor: f64,
+    /// Subtract the kinematic acceleration differenced from consecutive GNSS velocities,
+    /// rotated into the sensor frame with the current attitude, from the tilt measurement
+    /// (extension). Default true (Paper: false). Inert without GNSS.
+    pub gnss_accel_compensation: bool,
     /// Use the 2-state heading filter `[ψ, b_z]` (§6): the GNSS course also estimates
     /// the residual z-gyro bias. Default **true** in Recommended (the specification has
     /// it off; measured on S2 it cuts heading RMSE 0.19–0.62° → 0.07–0.11° and z-bias RMSE
@@ -297,7 +302,7 @@ impl Params {
             tilt_propagation: TiltPropagation::Exact,
             gyro_interpolation: GyroInterpolation::Midpoint,
             adaptive_noise_max_m2_s4: f64::INFINITY,
-            accel_lowpass_s: 0.0,
+            accel_lowpass_s: 2.0,
             gyro_scale_uncertainty: 0.01,
             adaptive_noise_from_raw: false,
             adaptive_noise_raw_weight: 1.0,
@@ -328,6 +333,7 @@ impl Params {
             yaw_rate_threshold_rad_s: 3.0 * DEG,
             yaw_rate_source: YawRateSource::EulerRate,
             gnss_deweight_factor: 10.0,
+            gnss_accel_compensation: true,
             heading_bias_state: true,
             heading_bias_init_sigma_rad_s: 0.1 * DEG,
             heading_bias_random_walk_rad_s_sqrt_s: 3e-4,
@@ -359,6 +365,8 @@ impl Params {
             gyro_interpolation: GyroInterpolation::Previous,
             gyro_scale_uncertainty: 0.0,
             rest_detection: false,
+            accel_lowpass_s: 0.0,
+            gnss_accel_compensation: false,
             ..Self::recommended()
         }
     }

@@ -223,40 +223,60 @@ fn two_state_heading_filter_lowers_heading_error() {
     }
 }
 
-/// GIVEN a tilted, static unit under strong vibration (2 m/s² RMS per axis) with a
-/// 1 °/s gyro error the bias filter cannot learn (the vibration keeps the detector on),
-/// WHEN the accelerometer low-pass option is on, THEN the tilt error is smaller (the
-/// low-pass averages the vibration before the adaptive noise sees it).
+/// GIVEN a tilted unit shaken back and forth horizontally (±6 m/s² at 1 Hz, as a hand
+/// moves a phone) with a 0.2 °/s gyro error that the bias filter cannot learn while it
+/// moves, WHEN the tilt measurement goes through the gyro-carried low-pass, THEN the
+/// zero-mean acceleration averages out and the tilt error is much smaller.
 #[test]
-fn accel_lowpass_option_helps_under_vibration() {
+fn accel_lowpass_averages_oscillating_acceleration() {
     let run = |lp: f64| {
         let p = Params {
             accel_lowpass_s: lp,
-            ka0: 0.0,
             rest_detection: false,
             ..Params::default()
         };
         let mut est = Estimator::<f64>::new(p, 0.01).unwrap_or_else(|e| panic!("{e}"));
-        let mut n = Normal(11);
         let c = dcm_from_euler(10.0 * DEG, -5.0 * DEG, 0.0);
-        let down = c.row(2);
         let mut worst: f64 = 0.0;
         for k in 0..6000 {
-            let gyr = [0.2 * DEG, 0.0, 0.0];
-            let acc = down.scale(-G).0.map(|a| a + 2.0 * n.next());
-            est.update_imu(k as f64 * 0.01, gyr, acc);
-            if k > 3000 {
+            let t = k as f64 * 0.01;
+            let a_ned = Vec3::new(6.0 * (2.0 * std::f64::consts::PI * t).sin(), 0.0, 0.0);
+            // f = Cᵀ(a − g e3)
+            let f = c.transpose().mul_vec(&(a_ned - Vec3::new(0.0, 0.0, G)));
+            est.update_imu(t, [0.2 * DEG, 0.0, 0.0], f.0);
+            if k > 1000 {
                 let d = Vec3(est.down_sensor());
+                let down = c.row(2);
                 worst = worst.max(d.cross(&down).norm().atan2(d.dot(&down)) / DEG);
             }
         }
         worst
     };
-    let with = run(1.0);
+    let with = run(Params::default().accel_lowpass_s);
     let without = run(0.0);
-    // measured: 5.6° vs 7.2° (ratio 0.78); a longer time constant (2 s) does worse here
+    // measured: 5.3° against 9.6°
     assert!(
-        with < 0.85 * without,
+        with < 0.7 * without,
         "low-pass {with} vs none {without} deg"
     );
+}
+
+/// GIVEN S2 with the low-pass on, WHEN the kinematic acceleration differenced from the
+/// GNSS velocities is removed from the tilt measurement, THEN the turns' sustained
+/// lateral acceleration no longer lingers in the low-pass: roll and pitch stay within the
+/// paper-reproduction bands, far better than without the compensation.
+#[test]
+fn gnss_acceleration_compensation_keeps_vehicle_accuracy() {
+    let run = simulate(&SimConfig::new(Scenario::S2, Profile::Consumer, 1));
+    let p = common::params_for(&run, Mode::Recommended);
+    let (_, with) = common::score(&run, p);
+    let (_, without) = common::score(
+        &run,
+        Params {
+            gnss_accel_compensation: false,
+            ..p
+        },
+    );
+    let (a, b) = (rmse(&with.all.roll_deg), rmse(&without.all.roll_deg));
+    assert!(a < 0.25 && a < 0.6 * b, "roll with {a} vs without {b}");
 }

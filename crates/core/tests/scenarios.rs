@@ -198,7 +198,10 @@ fn ideal_sensor_is_nearly_exact() {
         rmse(&m.all.pitch_deg),
         rmse(&m.all.yaw_deg),
     );
-    assert!(r < 0.1 && p < 0.1 && y < 0.1, "roll {r} pitch {p} yaw {y}");
+    // The low-pass and the GNSS-acceleration compensation lag the scenario's
+    // instantaneous acceleration steps (turn entry and exit) by ~0.1–0.2 s: 0.15° of roll
+    // and pitch RMSE remains with a perfect IMU. A frame or sign error gives degrees.
+    assert!(r < 0.3 && p < 0.3 && y < 0.1, "roll {r} pitch {p} yaw {y}");
 }
 
 proptest! {
@@ -206,20 +209,18 @@ proptest! {
 
     /// GIVEN S2 rotated as a whole about the vertical by any angle,
     /// WHEN the cascade runs on the rotated and the original scenario,
-    /// THEN roll, pitch and bias are unchanged and the heading differs by the rotation
-    /// (within the GNSS noise, whose draws are not rotated with the scenario).
+    /// THEN roll and pitch are unchanged and the heading differs by the rotation.
     #[test]
     fn rotating_scenario_about_vertical_changes_only_heading(offset_deg in -180.0f64..180.0) {
-        /// The IMU data are identical; roll and pitch differ only through the z bias the
-        /// heading filter learns from the (differently drawn) GNSS noise, which filter 1
-        /// and the rest detector use: we see at most 0.06°, so 0.15° bounds it, while a
-        /// frame error would give whole degrees.
-        const TILT_TOL_DEG: f64 = 0.15;
-        /// GNSS noise drawn in NED axes differs in the rotated run, so the two heading
-        /// errors (RMSE ≈ 0.07° each) are nearly independent: their difference has an RMS
-        /// of about √2·0.07 ≈ 0.1°. 0.2° bounds that; a frame error gives tens of degrees.
-        const HEADING_TOL_DEG: f64 = 0.2;
-        let base = SimConfig::new(Scenario::S2, Profile::Consumer, 7);
+        /// The IMU data are identical and the (noise-free) GNSS velocities rotate with the
+        /// scenario, so only round-off separates the runs (we see below 1e−12°).
+        const TILT_TOL_DEG: f64 = 1e-6;
+        /// Heading differs by exactly the rotation, up to round-off in the course.
+        const HEADING_TOL_DEG: f64 = 1e-6;
+        // GNSS noise is drawn in NED axes, so it would differ between the two runs:
+        // leave it out and the GNSS stream rotates exactly with the scenario.
+        let mut base = SimConfig::new(Scenario::S2, Profile::Consumer, 7);
+        base.gnss_vel_std_m_s = [0.0; 3];
         let mut rotated = base.clone();
         rotated.yaw0_deg_override = Some(base.yaw0_deg() + offset_deg);
         let (ra, rb) = (simulate(&base), simulate(&rotated));

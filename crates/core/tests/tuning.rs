@@ -55,6 +55,28 @@ fn vehicle_study(label: &str, f: impl Fn(Params) -> Params) {
 
 #[test]
 #[ignore]
+fn gnss_acceleration_compensation() {
+    for lp in [2.0] {
+        let f = move |p: Params| Params {
+            gnss_accel_compensation: true,
+            accel_lowpass_s: lp,
+            ka0: if lp > 0.0 { 0.0 } else { p.ka0 },
+            ..p
+        };
+        study(&format!("comp lp {lp}"), f);
+        vehicle_study(&format!("comp lp {lp}"), f);
+        let g = move |p: Params| Params {
+            gnss_accel_compensation: true,
+            accel_lowpass_s: lp,
+            ..p
+        };
+        study(&format!("comp lp {lp} ka0 default"), g);
+        vehicle_study(&format!("comp lp {lp} ka0 default"), g);
+    }
+}
+
+#[test]
+#[ignore]
 fn heading_filter_with_new_defaults() {
     study("defaults (2-state)", |p| p);
     study("1-state", |p| Params {
