@@ -56,7 +56,7 @@ fn vehicle_study(label: &str, f: impl Fn(Params) -> Params) {
 #[test]
 #[ignore]
 fn gnss_acceleration_compensation() {
-    for lp in [2.0] {
+    for lp in [0.0, 1.0, 2.0] {
         let f = move |p: Params| Params {
             gnss_accel_compensation: true,
             accel_lowpass_s: lp,
