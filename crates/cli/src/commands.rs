@@ -31,69 +31,105 @@ fn print_reports(reports: &[ReadReport]) {
     }
 }
 
+/// GNSS rows in the replay's form.
+fn gnss_in(rows: &[cascade_ahrs_io::GnssRow]) -> Vec<GnssIn> {
+    rows.iter()
+        .map(|g| GnssIn {
+            t_s: g.t_s,
+            vel_ned_m_s: g.vel_ned_m_s,
+        })
+        .collect()
+}
+
+/// Stream IMU rows (mapped by `mount`) and the GNSS fixes through `est` into `writer`.
+/// A read error stops the stream and is returned, as is the first write error.
+fn stream_rows(
+    est: &mut Estimator<f64>,
+    rows: &mut dyn Iterator<Item = Result<cascade_ahrs_io::ImuRow, cascade_ahrs_io::IoError>>,
+    mount: &cascade_ahrs_io::Mount,
+    gnss: &[GnssIn],
+    bar: &indicatif::ProgressBar,
+    writer: &mut EstimateWriter,
+) -> Result<crate::replay::ReplaySummary> {
+    let mut read_err: Option<anyhow::Error> = None;
+    let mut write_err: Option<anyhow::Error> = None;
+    let imu = std::iter::from_fn(|| match rows.next()? {
+        Ok(r) => Some(ImuIn {
+            t_s: r.t_s,
+            gyr_rad_s: mount.apply(r.gyr_rad_s),
+            acc_m_s2: mount.apply(r.acc_m_s2),
+        }),
+        Err(e) => {
+            read_err = Some(e.into());
+            None
+        }
+    });
+    let mut n = 0u64;
+    let summary = replay::run(est, imu, gnss.iter().copied(), |o| {
+        n += 1;
+        if n % PROGRESS_STEP == 0 {
+            bar.inc(PROGRESS_STEP);
+        }
+        if write_err.is_none() {
+            if let Err(e) = writer.write_row(&o.to_row()) {
+                write_err = Some(e.into());
+            }
+        }
+    });
+    bar.finish_and_clear();
+    if let Some(e) = read_err {
+        return Err(e.context("reading the IMU log"));
+    }
+    if let Some(e) = write_err {
+        return Err(e.context("writing the estimate"));
+    }
+    Ok(summary)
+}
+
+fn dt_from_first_rows(first: Vec<cascade_ahrs_io::ImuRow>, name: &Path) -> Result<f64> {
+    logs::median_dt(first.iter().map(|r| r.t_s))
+        .with_context(|| format!("{}: fewer than two increasing timestamps", name.display()))
+}
+
 /// `cascade-ahrs run`: stream a log through the estimator into an estimate CSV.
 pub fn run(src: &Source, params: Params, out: &Path) -> Result<()> {
     // GNSS is small (a few Hz): read it whole. IMU rows stream from disk to the writer.
-    let loaded_gnss: Vec<GnssIn>;
     let mut reports = Vec::new();
     let mut writer =
         EstimateWriter::create(out).with_context(|| format!("creating {}", out.display()))?;
-    let mut write_err: Option<anyhow::Error> = None;
-    let mut read_err: Option<anyhow::Error> = None;
-    let summary;
-    if src.layout.is_some() {
+    let summary = if let Some(layout_path) = &src.layout {
         // user log: the layout reader converts units and mount while streaming
         let Some(log) = &src.imu else {
             bail!("--layout describes a user log: give the log with --imu FILE");
         };
-        let layout = LogLayout::from_file(src.layout.as_deref().unwrap_or(Path::new("")))?;
-        loaded_gnss = match layout.gnss_reader(log)? {
+        let layout = LogLayout::from_file(layout_path)?;
+        let gnss = match layout.gnss_reader(log)? {
             Some(r) => {
                 let (rows, rep) = r.read_all()?;
                 reports.push(rep);
-                rows.iter()
-                    .map(|g| GnssIn {
-                        t_s: g.t_s,
-                        vel_ned_m_s: g.vel_ned_m_s,
-                    })
-                    .collect()
+                gnss_in(&rows)
             }
             None => Vec::new(),
         };
-        let first: Vec<_> = layout
+        let first = layout
             .imu_reader(log)?
             .take(1001)
             .collect::<Result<_, _>>()?;
-        let dt = logs::median_dt(first.iter().map(|r| r.t_s))
-            .with_context(|| format!("{}: fewer than two increasing timestamps", log.display()))?;
+        let dt = dt_from_first_rows(first, log)?;
         let mut reader = layout.imu_reader(log)?;
         let mut est = Estimator::<f64>::new(params, dt).map_err(|e| anyhow::anyhow!("{e}"))?;
         let bar = progress::spinner("estimating");
-        let imu = std::iter::from_fn(|| match reader.next()? {
-            Ok(r) => Some(ImuIn {
-                t_s: r.t_s,
-                gyr_rad_s: r.gyr_rad_s,
-                acc_m_s2: r.acc_m_s2,
-            }),
-            Err(e) => {
-                read_err = Some(e.into());
-                None
-            }
-        });
-        let mut n = 0u64;
-        summary = replay::run(&mut est, imu, loaded_gnss.iter().copied(), |o| {
-            n += 1;
-            if n % PROGRESS_STEP == 0 {
-                bar.inc(PROGRESS_STEP);
-            }
-            if write_err.is_none() {
-                if let Err(e) = writer.write_row(&o.to_row()) {
-                    write_err = Some(e.into());
-                }
-            }
-        });
-        bar.finish_and_clear();
-        reports.push(reader.report().clone());
+        let summary = stream_rows(
+            &mut est,
+            &mut reader,
+            &cascade_ahrs_io::Mount::identity(),
+            &gnss,
+            &bar,
+            &mut writer,
+        )
+        .with_context(|| format!("{} -> {}", log.display(), out.display()))?;
+        reports.insert(0, reader.report().clone());
+        summary
     } else {
         let rec = src.recording.as_ref().map(Recording::open).transpose()?;
         let imu_path = src
@@ -105,88 +141,36 @@ pub fn run(src: &Source, params: Params, out: &Path) -> Result<()> {
             .gnss
             .clone()
             .or_else(|| rec.as_ref().and_then(|r| r.gnss_path.clone()));
-        loaded_gnss = match &gnss_path {
+        let gnss = match &gnss_path {
             Some(p) => {
                 let (rows, rep) = cascade_ahrs_io::GnssReader::open(p)?.read_all()?;
                 reports.push(rep);
-                rows.iter()
-                    .map(|g| GnssIn {
-                        t_s: g.t_s,
-                        vel_ned_m_s: g.vel_ned_m_s,
-                    })
-                    .collect()
+                gnss_in(&rows)
             }
             None => Vec::new(),
         };
-        let mount = match src.mount.as_deref() {
-            None => cascade_ahrs_io::Mount::identity(),
-            Some(n) => cascade_ahrs_io::Mount::preset(n).with_context(|| {
-                format!(
-                    "unknown mount `{n}`: expected identity, z_up_to_frd, flu_to_frd or rfu_to_frd"
-                )
-            })?,
-        };
-        let meta_rate = rec
-            .as_ref()
-            .and_then(|r| r.meta.as_ref())
-            .and_then(|m| m.imu_rate_hz());
-        let dt = match meta_rate.filter(|r| *r > 0.0) {
+        let mount = logs::mount_of(src.mount.as_deref())?;
+        let meta = rec.as_ref().and_then(|r| r.meta.as_ref());
+        let dt = match meta.and_then(|m| m.imu_rate_hz()).filter(|r| *r > 0.0) {
             Some(r) => 1.0 / r,
             None => {
-                let first: Vec<_> = ImuReader::open(&imu_path)?
+                let first = ImuReader::open(&imu_path)?
                     .take(1001)
                     .collect::<Result<_, _>>()?;
-                logs::median_dt(first.iter().map(|r| r.t_s))
+                dt_from_first_rows(first, &imu_path)?
             }
-            .with_context(|| {
-                format!(
-                    "{}: fewer than two increasing timestamps",
-                    imu_path.display()
-                )
-            })?,
         };
-        let total = rec
-            .as_ref()
-            .and_then(|r| r.meta.as_ref())
-            .and_then(|m| Some(m.duration_s()? / dt));
         let mut reader = ImuReader::open(&imu_path)?;
         let mut est = Estimator::<f64>::new(params, dt).map_err(|e| anyhow::anyhow!("{e}"))?;
-        let bar = match total {
-            Some(n) => progress::bar(n as u64, "estimating"),
+        let bar = match meta.and_then(|m| m.duration_s()) {
+            Some(d) => progress::bar((d / dt) as u64, "estimating"),
             None => progress::spinner("estimating"),
         };
-        let imu = std::iter::from_fn(|| match reader.next()? {
-            Ok(r) => Some(ImuIn {
-                t_s: r.t_s,
-                gyr_rad_s: mount.apply(r.gyr_rad_s),
-                acc_m_s2: mount.apply(r.acc_m_s2),
-            }),
-            Err(e) => {
-                read_err = Some(e.into());
-                None
-            }
-        });
-        let mut n = 0u64;
-        summary = replay::run(&mut est, imu, loaded_gnss.iter().copied(), |o| {
-            n += 1;
-            if n % PROGRESS_STEP == 0 {
-                bar.inc(PROGRESS_STEP);
-            }
-            if write_err.is_none() {
-                if let Err(e) = writer.write_row(&o.to_row()) {
-                    write_err = Some(e.into());
-                }
-            }
-        });
-        bar.finish_and_clear();
+        let summary = stream_rows(&mut est, &mut reader, &mount, &gnss, &bar, &mut writer)
+            .with_context(|| format!("{} -> {}", imu_path.display(), out.display()))?;
         reports.insert(0, reader.report().clone());
-    }
-    if let Some(e) = read_err {
-        return Err(e.context("reading the IMU log"));
-    }
-    if let Some(e) = write_err {
-        return Err(e.context(format!("writing {}", out.display())));
-    }
+        summary
+    };
     writer
         .finish()
         .with_context(|| format!("writing {}", out.display()))?;

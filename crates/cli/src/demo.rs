@@ -1,12 +1,13 @@
 //! `cascade-ahrs demo`: the paper's simulation tables reproduced beside ours.
 
+use crate::commands::BiasAxes;
 use crate::compare::{self, FilterRun};
 use crate::progress;
 use crate::simrun;
 use anyhow::{Context, Result};
 use cascade_ahrs::Mode;
 use cascade_ahrs_baselines::{AttitudeFilter, Lee2012, LeeParams, MagHeadingKf};
-use cascade_ahrs_eval::paper_tables::{table2, table3, table4, table7};
+use cascade_ahrs_eval::paper_tables::{table2, table3, table4, table7, MeanRmse};
 use cascade_ahrs_eval::{paper_metrics, PaperMetrics, Stats, Table};
 use cascade_ahrs_sim::{simulate, Profile, Scenario, SimConfig, SimRun};
 use serde::Serialize;
@@ -27,14 +28,6 @@ pub struct Axes {
     pub roll: Option<f64>,
     pub pitch: Option<f64>,
     pub yaw: Option<f64>,
-}
-
-/// Bias statistics per axis.
-#[derive(Serialize, Clone, Copy, Debug)]
-pub struct BiasAxes {
-    pub x: Option<f64>,
-    pub y: Option<f64>,
-    pub z: Option<f64>,
 }
 
 /// One row of `demo --json`.
@@ -308,82 +301,82 @@ fn gnss_row(r: &DemoRecord, method: &str) -> [String; 7] {
     ]
 }
 
+/// A table of (mean, RMSE) for three quantities: the paper's row, then one row per record.
+fn paper_vs_ours(
+    names: [&str; 3],
+    paper: [MeanRmse; 3],
+    records: &[DemoRecord],
+    ours: impl Fn(&DemoRecord) -> [Option<f64>; 6],
+) -> Table {
+    let mut headers = vec![
+        "source".to_string(),
+        "profile".into(),
+        "seed".into(),
+        "mode".into(),
+    ];
+    for n in names {
+        headers.push(format!("{n} mean"));
+        headers.push(format!("{n} RMSE"));
+    }
+    let mut t = Table::new(headers);
+    let mut row = vec!["paper".to_string(), "-".into(), "-".into(), "-".into()];
+    for m in paper {
+        row.push(format!("{:.4}", m.mean));
+        row.push(format!("{:.4}", m.rmse));
+    }
+    t.add_row(row);
+    for r in records {
+        let mut row = vec![
+            "ours".to_string(),
+            r.profile.clone(),
+            r.seed.to_string(),
+            r.mode.clone(),
+        ];
+        row.extend(ours(r).into_iter().map(f4));
+        t.add_row(row);
+    }
+    t
+}
+
 /// Print Tables 2, 3 and 4 beside the paper's numbers (Table 4's magnetometer rows when
 /// `mag` is not empty).
 pub fn print_tables(records: &[DemoRecord], mag: &[MagRecord]) {
     println!("Table 2: Euler-angle error (deg), estimate - truth, whole run");
-    let mut t = Table::new([
-        "source",
-        "profile",
-        "seed",
-        "mode",
-        "roll mean",
-        "roll RMSE",
-        "pitch mean",
-        "pitch RMSE",
-        "yaw mean",
-        "yaw RMSE",
-    ]);
-    t.add_row([
-        "paper".to_string(),
-        "-".into(),
-        "-".into(),
-        "-".into(),
-        format!("{:.4}", table2::ROLL_DEG.mean),
-        format!("{:.4}", table2::ROLL_DEG.rmse),
-        format!("{:.4}", table2::PITCH_DEG.mean),
-        format!("{:.4}", table2::PITCH_DEG.rmse),
-        format!("{:.4}", table2::HEADING_DEG.mean),
-        format!("{:.4}", table2::HEADING_DEG.rmse),
-    ]);
-    for r in records {
-        t.add_row([
-            "ours".to_string(),
-            r.profile.clone(),
-            r.seed.to_string(),
-            r.mode.clone(),
-            f4(r.mean_deg.roll),
-            f4(r.rmse_deg.roll),
-            f4(r.mean_deg.pitch),
-            f4(r.rmse_deg.pitch),
-            f4(r.mean_deg.yaw),
-            f4(r.rmse_deg.yaw),
-        ]);
-    }
-    println!("{}", t.render());
-
+    println!(
+        "{}",
+        paper_vs_ours(
+            ["roll", "pitch", "yaw"],
+            [table2::ROLL_DEG, table2::PITCH_DEG, table2::HEADING_DEG],
+            records,
+            |r| [
+                r.mean_deg.roll,
+                r.rmse_deg.roll,
+                r.mean_deg.pitch,
+                r.rmse_deg.pitch,
+                r.mean_deg.yaw,
+                r.rmse_deg.yaw,
+            ],
+        )
+        .render()
+    );
     println!("Table 3: gyro-bias error (deg/s; the paper's unit is not stated), whole run");
-    let mut t = Table::new([
-        "source", "profile", "seed", "mode", "bx mean", "bx RMSE", "by mean", "by RMSE", "bz mean",
-        "bz RMSE",
-    ]);
-    t.add_row([
-        "paper".to_string(),
-        "-".into(),
-        "-".into(),
-        "-".into(),
-        format!("{:.4}", table3::BIAS_X.mean),
-        format!("{:.4}", table3::BIAS_X.rmse),
-        format!("{:.4}", table3::BIAS_Y.mean),
-        format!("{:.4}", table3::BIAS_Y.rmse),
-        format!("{:.4}", table3::BIAS_Z.mean),
-        format!("{:.4}", table3::BIAS_Z.rmse),
-    ]);
-    for r in records {
-        t.add_row([
-            "ours".to_string(),
-            r.profile.clone(),
-            r.seed.to_string(),
-            r.mode.clone(),
-            f4(r.bias_mean_deg_s.x),
-            f4(r.bias_rmse_deg_s.x),
-            f4(r.bias_mean_deg_s.y),
-            f4(r.bias_rmse_deg_s.y),
-            f4(r.bias_mean_deg_s.z),
-            f4(r.bias_rmse_deg_s.z),
-        ]);
-    }
-    println!("{}", t.render());
+    println!(
+        "{}",
+        paper_vs_ours(
+            ["bx", "by", "bz"],
+            [table3::BIAS_X, table3::BIAS_Y, table3::BIAS_Z],
+            records,
+            |r| [
+                r.bias_mean_deg_s.x,
+                r.bias_rmse_deg_s.x,
+                r.bias_mean_deg_s.y,
+                r.bias_rmse_deg_s.y,
+                r.bias_mean_deg_s.z,
+                r.bias_rmse_deg_s.z,
+            ],
+        )
+        .render()
+    );
 
     let scenario = records.first().map_or("-", |r| r.scenario.as_str());
     if mag.is_empty() {

@@ -39,7 +39,8 @@ pub struct Loaded {
     pub mount: Mount,
 }
 
-fn mount_of(name: Option<&str>) -> Result<Mount> {
+/// The mount preset named on the command line (identity when none).
+pub fn mount_of(name: Option<&str>) -> Result<Mount> {
     match name {
         None => Ok(Mount::identity()),
         Some(n) => Mount::preset(n).with_context(|| {

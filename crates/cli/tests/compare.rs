@@ -1,25 +1,9 @@
 //! End-to-end tests of `cascade-ahrs compare` and the demo's Tables 4 and 7 (written only
 //! into temporary folders).
 
+mod common;
+use common::*;
 use std::path::Path;
-use std::process::Command;
-
-fn bin() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_cascade-ahrs"))
-}
-
-fn run_ok(cmd: &mut Command) -> String {
-    let out = cmd
-        .output()
-        .unwrap_or_else(|e| panic!("cannot start the binary: {e}"));
-    assert!(
-        out.status.success(),
-        "failed: {}\n{}",
-        String::from_utf8_lossy(&out.stdout),
-        String::from_utf8_lossy(&out.stderr)
-    );
-    String::from_utf8_lossy(&out.stdout).into_owned()
-}
 
 fn num(v: &serde_json::Value, key: &str) -> f64 {
     v.get(key)

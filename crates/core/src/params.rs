@@ -253,9 +253,9 @@ pub struct Params {
     /// (extension). Default true (Paper: false). Inert without GNSS.
     pub gnss_accel_compensation: bool,
     /// Use the 2-state heading filter `[ψ, b_z]` (§6): the GNSS course also estimates
-    /// the residual z-gyro bias. Default **true** in Recommended (the specification has
-    /// it off; measured on S2 it cuts heading RMSE 0.19–0.62° → 0.07–0.11° and z-bias RMSE
-    /// 0.12–0.21 → 0.05 °/s, see docs/extensions.md); false in Paper.
+    /// the residual z-gyro bias. Default false, as the specification: with rest detection
+    /// the 1-state filter is better on S2, V and gis-drive; without rest detection the
+    /// 2-state filter cuts S2 heading RMSE from 0.19–0.62° to 0.07° (docs/extensions.md).
     pub heading_bias_state: bool,
     /// Initial 1σ of the heading filter's residual z bias (2-state filter), rad/s.
     /// Default 0.1 °/s.
@@ -334,7 +334,7 @@ impl Params {
             yaw_rate_source: YawRateSource::EulerRate,
             gnss_deweight_factor: 10.0,
             gnss_accel_compensation: true,
-            heading_bias_state: true,
+            heading_bias_state: false,
             heading_bias_init_sigma_rad_s: 0.1 * DEG,
             heading_bias_random_walk_rad_s_sqrt_s: 3e-4,
             max_gap_s: 0.25,

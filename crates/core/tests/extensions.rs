@@ -208,6 +208,7 @@ fn two_state_heading_filter_lowers_heading_error() {
         let run = simulate(&SimConfig::new(Scenario::S2, Profile::Consumer, seed));
         let p = Params {
             rest_detection: false,
+            heading_bias_state: true,
             ..common::params_for(&run, Mode::Recommended)
         };
         let (_, two) = common::score(&run, p);

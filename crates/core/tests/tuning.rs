@@ -1,15 +1,21 @@
-//! Parameter studies on the simulator (ignored: run with
+//! Parameter studies on the simulator behind docs/extensions.md (ignored; run with
 //! `cargo test --release -p cascade-ahrs --test tuning -- --ignored --nocapture`).
+//! Each line: RMSE over the whole run for seeds 1–3 (roll, pitch, yaw in degrees; biases
+//! in °/s). S2 uses the consumer profile, V the ADIS16488 profile at 200 Hz.
 
 mod common;
-use cascade_ahrs::{Mode, Params};
+use cascade_ahrs::{GyroInterpolation, Mode, Params, TiltPropagation};
 use cascade_ahrs_sim::{simulate, Profile, Scenario, SimConfig};
 use common::rmse;
 
-fn study(label: &str, f: impl Fn(Params) -> Params) {
-    let mut line = format!("{label:28}");
+fn study(label: &str, scenario: Scenario, f: impl Fn(Params) -> Params) {
+    let profile = match scenario {
+        Scenario::Vehicle => Profile::Adis16488,
+        _ => Profile::Consumer,
+    };
+    let mut line = format!("{scenario} {label:34}");
     for seed in 1..=3 {
-        let run = simulate(&SimConfig::new(Scenario::S2, Profile::Consumer, seed));
+        let run = simulate(&SimConfig::new(scenario, profile, seed));
         let p = f(common::params_for(&run, Mode::Recommended));
         let (_, m) = common::score(&run, p);
         line += &format!(
@@ -25,213 +31,115 @@ fn study(label: &str, f: impl Fn(Params) -> Params) {
     println!("{line}");
 }
 
-fn handheld(p: Params) -> Params {
-    Params {
-        tilt_propagation: cascade_ahrs::TiltPropagation::Exact,
-        gyro_interpolation: cascade_ahrs::GyroInterpolation::Midpoint,
-        accel_lowpass_s: 2.0,
-        gyro_scale_uncertainty: 0.01,
-        rest_detection: true,
-        ..p
-    }
+fn both(label: &str, f: impl Fn(Params) -> Params + Copy) {
+    study(label, Scenario::S2, f);
+    study(label, Scenario::Vehicle, f);
 }
 
-fn vehicle_study(label: &str, f: impl Fn(Params) -> Params) {
-    let mut line = format!("V {label:26}");
-    for seed in 1..=3 {
-        let run = simulate(&SimConfig::new(Scenario::Vehicle, Profile::Adis16488, seed));
-        let p = f(common::params_for(&run, Mode::Recommended));
-        let (_, m) = common::score(&run, p);
-        line += &format!(
-            " | r {:.3} p {:.3} y {:.3} bz {:.3}",
-            rmse(&m.all.roll_deg),
-            rmse(&m.all.pitch_deg),
-            rmse(&m.all.yaw_deg),
-            rmse(&m.bias_z_deg_s)
-        );
-    }
-    println!("{line}");
-}
-
+/// Every extension of docs/extensions.md switched off alone, against the defaults.
 #[test]
 #[ignore]
-fn gnss_acceleration_compensation() {
-    for lp in [0.0, 1.0, 2.0] {
-        let f = move |p: Params| Params {
-            gnss_accel_compensation: true,
-            accel_lowpass_s: lp,
-            ka0: if lp > 0.0 { 0.0 } else { p.ka0 },
-            ..p
-        };
-        study(&format!("comp lp {lp}"), f);
-        vehicle_study(&format!("comp lp {lp}"), f);
-        let g = move |p: Params| Params {
-            gnss_accel_compensation: true,
-            accel_lowpass_s: lp,
-            ..p
-        };
-        study(&format!("comp lp {lp} ka0 default"), g);
-        vehicle_study(&format!("comp lp {lp} ka0 default"), g);
-    }
-}
-
-#[test]
-#[ignore]
-fn heading_filter_with_new_defaults() {
-    study("defaults (2-state)", |p| p);
-    study("1-state", |p| Params {
-        heading_bias_state: false,
+fn extensions_one_at_a_time() {
+    both("defaults", |p| p);
+    both("first-order tilt rotation", |p| Params {
+        tilt_propagation: TiltPropagation::FirstOrder,
         ..p
     });
-    study("1-state kappa 1", |p| Params {
-        heading_bias_state: false,
-        gnss_deweight_factor: 1.0,
+    both("previous gyro held", |p| Params {
+        gyro_interpolation: GyroInterpolation::Previous,
         ..p
     });
-    study("2-state rw 1e-4", |p| Params {
-        heading_bias_random_walk_rad_s_sqrt_s: 1e-4,
+    both("no scale-factor noise", |p| Params {
+        gyro_scale_uncertainty: 0.0,
         ..p
     });
-    study("2-state no rest", |p| Params {
+    both("no rest detection", |p| Params {
         rest_detection: false,
         ..p
     });
-    vehicle_study("defaults (2-state)", |p| p);
-    vehicle_study("1-state", |p| Params {
+    both("1-state heading filter", |p| Params {
         heading_bias_state: false,
         ..p
     });
-}
-
-#[test]
-#[ignore]
-fn handheld_extensions_on_vehicles() {
-    study("default", |p| p);
-    study("handheld set", handheld);
-    study("handheld raw w1", |p| Params {
-        adaptive_noise_from_raw: true,
-        ..handheld(p)
-    });
-    study("handheld raw w.1", |p| Params {
-        adaptive_noise_from_raw: true,
-        adaptive_noise_raw_weight: 0.1,
-        ..handheld(p)
-    });
-    study("lowpass only", |p| Params {
-        accel_lowpass_s: 2.0,
+    both("no innovation gate", |p| Params {
+        bias_innovation_gate: f64::INFINITY,
         ..p
     });
-    study("rest ex mid sf", |p| Params {
+    both("no low-pass", |p| Params {
         accel_lowpass_s: 0.0,
-        ..handheld(p)
+        ..p
     });
-    study("rest ex mid", |p| Params {
-        accel_lowpass_s: 0.0,
+    both("no GNSS acceleration compensation", |p| Params {
+        gnss_accel_compensation: false,
+        ..p
+    });
+    both("specification (all off)", |p| Params {
+        tilt_propagation: TiltPropagation::FirstOrder,
+        gyro_interpolation: GyroInterpolation::Previous,
         gyro_scale_uncertainty: 0.0,
-        ..handheld(p)
-    });
-    study("set lp1 ka0=0", |p| Params {
-        accel_lowpass_s: 1.0,
-        ka0: 0.0,
-        ..handheld(p)
-    });
-    study("set lp0.5 ka0=0", |p| Params {
-        accel_lowpass_s: 0.5,
-        ka0: 0.0,
-        ..handheld(p)
-    });
-    study("scale only", |p| Params {
-        gyro_scale_uncertainty: 0.01,
-        ..p
-    });
-    study("rest only", |p| Params {
-        rest_detection: true,
-        ..p
-    });
-    vehicle_study("default", |p| p);
-    vehicle_study("handheld set", handheld);
-    vehicle_study("handheld raw w1", |p| Params {
-        adaptive_noise_from_raw: true,
-        ..handheld(p)
-    });
-    vehicle_study("handheld raw w.1", |p| Params {
-        adaptive_noise_from_raw: true,
-        adaptive_noise_raw_weight: 0.1,
-        ..handheld(p)
-    });
-    vehicle_study("rest ex mid sf", |p| Params {
+        rest_detection: false,
+        heading_bias_state: false,
+        bias_innovation_gate: f64::INFINITY,
         accel_lowpass_s: 0.0,
-        ..handheld(p)
-    });
-    vehicle_study("set lp1 ka0=0", |p| Params {
-        accel_lowpass_s: 1.0,
-        ka0: 0.0,
-        ..handheld(p)
-    });
-    vehicle_study("set lp0.5 ka0=0", |p| Params {
-        accel_lowpass_s: 0.5,
-        ka0: 0.0,
-        ..handheld(p)
-    });
-    vehicle_study("lowpass only", |p| Params {
-        accel_lowpass_s: 2.0,
-        ..p
-    });
-    vehicle_study("rest only", |p| Params {
-        rest_detection: true,
+        gnss_accel_compensation: false,
         ..p
     });
 }
 
+/// The low-pass time constant and the model gain k_a0 with it.
 #[test]
 #[ignore]
-fn s2_parameter_study() {
-    study("default", |p| p);
-    study("1-state heading (spec)", |p| Params {
-        heading_bias_state: false,
-        ..p
-    });
-    study("1-state kappa=1", |p| Params {
-        heading_bias_state: false,
+fn lowpass_time_constants() {
+    for lp in [0.5, 1.0, 2.0, 3.0] {
+        both(&format!("low-pass {lp} s"), move |p| Params {
+            accel_lowpass_s: lp,
+            ..p
+        });
+        both(&format!("low-pass {lp} s, ka0 = 0"), move |p| Params {
+            accel_lowpass_s: lp,
+            ka0: 0.0,
+            ..p
+        });
+    }
+}
+
+/// Heading-filter options: κ and the 2-state random walk.
+#[test]
+#[ignore]
+fn heading_filter_options() {
+    both("kappa 1", |p| Params {
         gnss_deweight_factor: 1.0,
         ..p
     });
-    study("kappa=1", |p| Params {
-        gnss_deweight_factor: 1.0,
+    both("2-state random walk 1e-4", |p| Params {
+        heading_bias_random_walk_rad_s_sqrt_s: 1e-4,
         ..p
     });
-    study("heading rw 3e-4", |p| Params {
-        heading_bias_random_walk_rad_s_sqrt_s: 3e-4,
-        ..p
-    });
-    study("heading rw 3e-5", |p| Params {
-        heading_bias_random_walk_rad_s_sqrt_s: 3e-5,
-        ..p
-    });
-    study("tilt exact", |p| Params {
-        tilt_propagation: cascade_ahrs::TiltPropagation::Exact,
-        ..p
-    });
-    study("bias window 2s", |p| Params {
-        bias_window_s: 2.0,
+    both("1-state, no rest detection", |p| Params {
+        heading_bias_state: false,
+        rest_detection: false,
         ..p
     });
 }
 
+/// A trace of the vehicle scenario, every 5 s.
 #[test]
 #[ignore]
 fn vehicle_trace() {
     let run = simulate(&SimConfig::new(Scenario::Vehicle, Profile::Adis16488, 1));
-    let p = common::params_for(&run, Mode::Recommended);
-    println!("{:?}", p);
-    let out = common::run(&run, p);
+    let out = common::run(&run, common::params_for(&run, Mode::Recommended));
     for k in (0..run.imu.len()).step_by(1000) {
-        let e = &out.est[k];
-        let t = &run.truth[k];
+        let (e, t) = (&out.est[k], &run.truth[k]);
         println!(
-            "t {:7.2} roll {:8.3}/{:8.3} pitch {:8.3}/{:8.3} yaw {:8.3}/{:8.3} b {:?} flags {:b} speed {:.1}",
-            t.t_s, e.roll_rad.to_degrees(), t.roll_rad.to_degrees(), e.pitch_rad.to_degrees(), t.pitch_rad.to_degrees(),
-            e.yaw_rad.to_degrees(), t.yaw_rad.to_degrees(), e.bias_rad_s.map(|b| b.map(|v| (v.to_degrees()*1000.0).round()/1000.0)), out.flags[k].0, t.speed_m_s
+            "t {:7.2} roll {:8.3}/{:8.3} pitch {:8.3}/{:8.3} yaw {:8.3}/{:8.3} flags {:b}",
+            t.t_s,
+            e.roll_rad.to_degrees(),
+            t.roll_rad.to_degrees(),
+            e.pitch_rad.to_degrees(),
+            t.pitch_rad.to_degrees(),
+            e.yaw_rad.to_degrees(),
+            t.yaw_rad.to_degrees(),
+            out.flags[k].0
         );
     }
 }
