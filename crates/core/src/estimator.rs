@@ -19,6 +19,24 @@ const GNSS_ACCEL_MAX_AGE_S: f64 = 0.5;
 /// integrated across a gap; 0.5 rad/s 1σ of unknown rotation).
 const GAP_YAW_RATE_SIGMA_RAD_S: f64 = 0.5;
 
+/// `Cᵀ v` for a NED vector `v`, with `C = Rz(ψ) Ry(θ) Rx(φ)` built from the down vector
+/// `x = Cᵀe3 = [−sin θ, cos θ sin φ, cos θ cos φ]` and the heading (no inverse trigonometry).
+fn nav_to_sensor<T: Real>(down: &Vec3<T>, yaw: T, v: &Vec3<T>) -> Vec3<T> {
+    let x = down.normalized();
+    let st = -x.0[0];
+    let ct = (x.0[1] * x.0[1] + x.0[2] * x.0[2]).sqrt();
+    let (sf, cf) = if ct > T::ZERO {
+        (x.0[1] / ct, x.0[2] / ct)
+    } else {
+        (T::ZERO, T::ONE)
+    };
+    let (sp, cp) = (yaw.sin(), yaw.cos());
+    // first and second rows of C (eq. 1), i.e. Cᵀe1 and Cᵀe2
+    let r1 = Vec3::new(cp * ct, cp * st * sf - sp * cf, cp * st * cf + sp * sf);
+    let r2 = Vec3::new(sp * ct, sp * st * sf + cp * cf, sp * st * cf - cp * sf);
+    r1.scale(v.0[0]) + r2.scale(v.0[1]) + x.scale(v.0[2])
+}
+
 /// Everything the estimator remembers, as plain data (save/restore with
 /// [`Estimator::state`] and [`Estimator::set_state`]).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -257,9 +275,7 @@ impl<T: Real> Estimator<T> {
                     && t_s - ta < GNSS_ACCEL_MAX_AGE_S
                     && self.heading.state().initialised =>
             {
-                let (roll, pitch) = crate::math::roll_pitch_from_down(&self.tilt.down());
-                let cm = crate::math::dcm_from_euler(roll, pitch, self.heading.yaw());
-                y + cm.transpose().mul_vec(&an)
+                y + nav_to_sensor(&self.tilt.down(), self.heading.yaw(), &an)
             }
             _ => y,
         };
@@ -503,5 +519,22 @@ impl<T: Real> Estimator<T> {
         self.counters = s.counters;
         self.gnss_prev = s.gnss_prev;
         self.gnss_accel = s.gnss_accel;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::math::dcm_from_euler;
+
+    #[test]
+    fn nav_to_sensor_is_the_transposed_dcm() {
+        for &(r, p, y) in &[(0.1, -0.2, 0.3), (2.5, 1.0, -2.0), (-1.2, -0.7, 3.0)] {
+            let c = dcm_from_euler(r, p, y);
+            let v = Vec3::new(1.5, -2.0, 0.7);
+            let want = c.transpose().mul_vec(&v);
+            let got = nav_to_sensor(&c.row(2), y, &v);
+            assert!((want - got).norm() < 1e-12, "{want:?} {got:?}");
+        }
     }
 }
