@@ -20,7 +20,8 @@ pub struct BiasWindow<T> {
     pub active: bool,
     /// `y_{t0}`, the gravity reading at the window start, m/s².
     pub y0: Vec3<T>,
-    /// `v`: `y0` carried forward by the raw gyro (exact propagation, R-18), m/s².
+    /// `v`: `y0` carried forward by the raw gyro (exact propagation, R-18; first-order
+    /// windows compute it at the update), m/s².
     pub v: Vec3<T>,
     /// `J = ∂v/∂b`, m/s² per rad/s.
     pub jac: Mat3<T>,
@@ -213,11 +214,8 @@ impl<T: Real> GyroBiasFilter<T> {
                     w.v = phi.mul_vec(&w.v);
                 }
                 WindowPropagation::FirstOrder => {
-                    // eq. 35: U = I + Δt Σ[ω×]; Uᵀ y0 = y0 − (Σ Δt ω) × y0
+                    // eq. 35: U = I + Δt Σ[ω×]; v and H_b follow from Σ when needed
                     w.rot_sum += w_raw.scale(dt);
-                    w.v = w.y0 - w.rot_sum.cross(&w.y0);
-                    // eq. 42: H_b = −L Δt [y0×]
-                    w.jac = w.y0.skew().scale(-w.elapsed_s);
                 }
             }
             let abandon = p.bias_window_propagation == WindowPropagation::FirstOrder
@@ -265,6 +263,12 @@ impl<T: Real> GyroBiasFilter<T> {
         alpha: bool,
     ) -> Update {
         let s = &mut self.state;
+        if p.bias_window_propagation == WindowPropagation::FirstOrder {
+            let w = &mut s.window;
+            // Uᵀ y0 = y0 − (Σ Δt ω) × y0 (eq. 35); H_b = −L Δt [y0×] (eq. 42)
+            w.v = w.y0 - w.rot_sum.cross(&w.y0);
+            w.jac = w.y0.skew().scale(-w.elapsed_s);
+        }
         let w = &s.window;
         // eq. 41 (Paper: minus a⁺) / R-17: z_b = y_t − v
         let mut z = *y - w.v;
@@ -323,7 +327,10 @@ mod tests {
     // at 5 °/s, a 1 s window gives z_b ≈ H_b b, checked against the exact Jacobian.
     #[test]
     fn window_observation_matches_jacobian() {
-        let p = Params::default();
+        let p = Params {
+            bias_window_propagation: WindowPropagation::Exact,
+            ..Params::default()
+        };
         let c: Coefficients<f64> = p.coefficients(0.01).unwrap_or_else(|e| panic!("{e}"));
         let g = c.g;
         let rate = 5f64.to_radians();
@@ -359,6 +366,27 @@ mod tests {
         assert!((hb - h1).norm() < 0.1 * hb.norm());
         let ev = f.step(&p, &c, dt, &w_meas, &y_at(100), &Vec3::zero(), false);
         assert!(ev.updated && ev.started);
+    }
+
+    /// GIVEN first-order windows (eq. 35/42) on a level, static unit with an x/y gyro bias,
+    /// WHEN windows close, THEN the estimate converges to the bias (v and H_b are formed
+    /// at the update from Σ Δt ω).
+    #[test]
+    fn first_order_windows_estimate_the_bias() {
+        let p = Params {
+            bias_window_propagation: WindowPropagation::FirstOrder,
+            ..Params::default()
+        };
+        // (the filter alone: no rest detector is involved at this level)
+        let c: Coefficients<f64> = p.coefficients(0.01).unwrap_or_else(|e| panic!("{e}"));
+        let y = Vec3::new(0.0, 0.0, c.g);
+        let bias = Vec3::new(0.003, -0.004, 0.0);
+        let mut f = GyroBiasFilter::new(&c);
+        f.step(&p, &c, 0.01, &Vec3::zero(), &y, &Vec3::zero(), false);
+        for _ in 0..3000 {
+            f.step(&p, &c, 0.01, &bias, &y, &Vec3::zero(), false);
+        }
+        assert!((f.bias() - bias).norm() < 1e-4, "{:?}", f.bias());
     }
 
     #[test]

@@ -103,10 +103,14 @@ fn lowpass_time_constants() {
     }
 }
 
-/// Heading-filter options: κ and the 2-state random walk.
+/// Other options: κ, the 2-state random walk, the first-order bias window of R-18.
 #[test]
 #[ignore]
-fn heading_filter_options() {
+fn other_options() {
+    both("first-order bias window", |p| Params {
+        bias_window_propagation: cascade_ahrs::WindowPropagation::FirstOrder,
+        ..p
+    });
     both("kappa 1", |p| Params {
         gnss_deweight_factor: 1.0,
         ..p
