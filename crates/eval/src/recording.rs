@@ -255,11 +255,27 @@ fn interpolate(a: &EstSample, b: &EstSample, t: f64) -> EstSample {
 }
 
 /// The estimate for time `t` under `matching`; `est` is non-empty and non-decreasing.
-fn match_estimate(est: &[EstSample], t: f64, matching: Matching) -> Option<EstSample> {
+/// The search starts from `cursor` (the index found for the
+/// previous, earlier truth row): truth rows are time-ordered, so this is a short forward
+/// walk; it falls back to a binary search when time goes backwards.
+fn match_estimate_from(
+    est: &[EstSample],
+    t: f64,
+    matching: Matching,
+    cursor: &mut usize,
+) -> Option<EstSample> {
     if !t.is_finite() {
         return None;
     }
-    let j = est.partition_point(|e| e.t_s < t); // est[j].t_s >= t
+    let mut j = (*cursor).min(est.len());
+    if j > 0 && est[j - 1].t_s >= t {
+        j = est.partition_point(|e| e.t_s < t);
+    } else {
+        while j < est.len() && est[j].t_s < t {
+            j += 1;
+        }
+    }
+    *cursor = j; // est[j].t_s >= t
     match matching {
         Matching::Nearest { tolerance_s } => {
             let after = est.get(j).map(|e| (e.t_s - t, e));
@@ -317,6 +333,7 @@ fn evaluate(
     // Whether both the estimate and the truth have a bias at the row.
     let mut has_bias = vec![false; n];
 
+    let mut cursor = 0usize;
     for (i, r) in truth.iter().enumerate() {
         let eul_and_down = r
             .q_wxyz
@@ -325,7 +342,7 @@ fn evaluate(
             n_invalid += 1;
             continue;
         };
-        let Some(e) = match_estimate(est, r.t_s, opts.matching) else {
+        let Some(e) = match_estimate_from(est, r.t_s, opts.matching, &mut cursor) else {
             n_unmatched += 1;
             continue;
         };
