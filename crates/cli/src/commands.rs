@@ -308,20 +308,31 @@ pub struct EvalOptions {
     pub mount: Option<String>,
 }
 
+/// One evaluated recording: the data, the estimate (as written and as scored) and the metrics.
+pub struct Evaluated {
+    pub loaded: Loaded,
+    pub out: Vec<EstOut>,
+    pub samples: Vec<EstSample>,
+    pub metrics: RecordingMetrics,
+    pub series: RecordingSeries,
+}
+
 /// Evaluate one recording (estimate given or computed).
-pub fn eval_one(
-    src: &Source,
-    est_file: Option<&Path>,
-    params: Params,
-) -> Result<(Loaded, Vec<EstOut>, RecordingMetrics, RecordingSeries)> {
+pub fn eval_one(src: &Source, est_file: Option<&Path>, params: Params) -> Result<Evaluated> {
     let loaded = logs::load(src)?;
     let out = match est_file {
         Some(f) => read_estimate(f)?,
         None => logs::estimate(&loaded, params)?.0,
     };
     let samples = logs::est_samples(&out);
-    let (m, series) = logs::score(&loaded, &samples)?;
-    Ok((loaded, out, m, series))
+    let (metrics, series) = logs::score(&loaded, &samples)?;
+    Ok(Evaluated {
+        loaded,
+        out,
+        samples,
+        metrics,
+        series,
+    })
 }
 
 /// `cascade-ahrs eval`.
@@ -341,12 +352,18 @@ pub fn eval(opts: &EvalOptions, params: Params) -> Result<()> {
             mount: opts.mount.clone(),
             ..Source::default()
         };
-        let (loaded, out, m, series) = eval_one(&src, opts.est.as_deref(), params)?;
+        let Evaluated {
+            loaded,
+            out,
+            samples,
+            metrics,
+            series,
+        } = eval_one(&src, opts.est.as_deref(), params)?;
         imu_rows += loaded.imu.len();
         if !opts.json {
             print_reports(&loaded.reports);
         }
-        let rec = eval_record(&loaded.name, &m, &logs::est_samples(&out));
+        let rec = eval_record(&loaded.name, &metrics, &samples);
         if let Some(pdir) = &opts.plot {
             let d = if dirs.len() > 1 {
                 pdir.join(&loaded.name)
