@@ -999,9 +999,14 @@ impl RowParser for LayoutImuParser {
         self.t
     }
     fn parse(&self, tb: &Table) -> Result<Option<Parsed<ImuRow>>> {
-        let t_s = tb.f64_at(self.t)? * self.time_scale + self.time_offset_s;
-        let g = tb.vec3_at(self.gyr)?.map(|v| v * self.gyr_scale);
-        let a = tb.vec3_at(self.acc)?.map(|v| v * self.acc_scale);
+        let [gi, ai] = [self.gyr, self.acc];
+        let (t, g, a) = match tb.numbers([self.t, gi[0], gi[1], gi[2], ai[0], ai[1], ai[2]]) {
+            Some([t, g0, g1, g2, a0, a1, a2]) => (t, [g0, g1, g2], [a0, a1, a2]),
+            None => (tb.f64_at(self.t)?, tb.vec3_at(gi)?, tb.vec3_at(ai)?),
+        };
+        let t_s = t * self.time_scale + self.time_offset_s;
+        let g = g.map(|v| v * self.gyr_scale);
+        let a = a.map(|v| v * self.acc_scale);
         let mag = match self.mag {
             Some(m) => tb
                 .opt_group(m)?

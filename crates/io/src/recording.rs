@@ -144,11 +144,17 @@ impl RowParser for ImuCols {
         self.t
     }
     fn parse(&self, tb: &Table) -> Result<Option<Parsed<ImuRow>>> {
-        let t_s = tb.f64_at(self.t)?;
-        let gyr_rad_s = tb.vec3_at(self.gyr)?;
-        let acc_m_s2 = tb.vec3_at(self.acc)?;
+        let [g, a] = [self.gyr, self.acc];
+        let (t_s, gyr_rad_s, acc_m_s2) =
+            match tb.numbers([self.t, g[0], g[1], g[2], a[0], a[1], a[2]]) {
+                Some([t, g0, g1, g2, a0, a1, a2]) => (t, [g0, g1, g2], [a0, a1, a2]),
+                None => (tb.f64_at(self.t)?, tb.vec3_at(g)?, tb.vec3_at(a)?),
+            };
         let mag = match self.mag {
-            Some(m) => tb.opt_group(m)?,
+            Some(m) => match tb.numbers(m) {
+                Some(v) => Some(v),
+                None => tb.opt_group(m)?,
+            },
             None => None,
         };
         let non_finite = !t_s.is_finite()
@@ -213,8 +219,11 @@ impl RowParser for GnssCols {
         self.t
     }
     fn parse(&self, tb: &Table) -> Result<Option<Parsed<GnssRow>>> {
-        let t_s = tb.f64_at(self.t)?;
-        let vel_ned_m_s = tb.vec3_at(self.vel)?;
+        let v = self.vel;
+        let (t_s, vel_ned_m_s) = match tb.numbers([self.t, v[0], v[1], v[2]]) {
+            Some([t, v0, v1, v2]) => (t, [v0, v1, v2]),
+            None => (tb.f64_at(self.t)?, tb.vec3_at(v)?),
+        };
         let opt = |i: Option<usize>| -> Result<Option<f64>> {
             match i {
                 Some(i) => tb.opt_f64_at(i),
@@ -283,13 +292,24 @@ impl RowParser for TruthCols {
         self.t
     }
     fn parse(&self, tb: &Table) -> Result<Option<Parsed<TruthRow>>> {
-        let t_s = tb.f64_at(self.t)?;
-        let q_wxyz = tb.opt_group(self.q)?;
-        let euler_deg = match self.euler {
-            Some(e) => tb.opt_group(e)?,
-            None => None,
+        let q = self.q;
+        let (t_s, q_wxyz) = match tb.numbers([self.t, q[0], q[1], q[2], q[3]]) {
+            Some([t, q0, q1, q2, q3]) => (t, Some([q0, q1, q2, q3])),
+            None => (tb.f64_at(self.t)?, tb.opt_group(q)?),
         };
+        let group = |c: Option<[usize; 3]>| -> Result<Option<[f64; 3]>> {
+            match c {
+                Some(c) => match tb.numbers(c) {
+                    Some(v) => Ok(Some(v)),
+                    None => tb.opt_group(c),
+                },
+                None => Ok(None),
+            }
+        };
+        let euler_deg = group(self.euler)?;
         let movement = match self.movement {
+            Some(i) if tb.numbers([i]) == Some([0.0]) => Some(false),
+            Some(i) if tb.numbers([i]) == Some([1.0]) => Some(true),
             Some(i) if !tb.is_empty_at(i) => {
                 let f = tb.field(i);
                 let v = match f {
@@ -305,14 +325,8 @@ impl RowParser for TruthCols {
             }
             _ => None,
         };
-        let bgyr_rad_s = match self.bgyr {
-            Some(c) => tb.opt_group(c)?,
-            None => None,
-        };
-        let earth_rate_rad_s = match self.earth {
-            Some(c) => tb.opt_group(c)?,
-            None => None,
-        };
+        let bgyr_rad_s = group(self.bgyr)?;
+        let earth_rate_rad_s = group(self.earth)?;
         let nf = |v: Option<&[f64]>| v.is_some_and(any_non_finite);
         let non_finite = !t_s.is_finite()
             || nf(q_wxyz.as_ref().map(|v| &v[..]))
