@@ -199,9 +199,10 @@ pub struct Params {
     pub bias_init_sigma_rad_s: f64,
     /// Bias window length `T_b`, s. Default 1.0 (§5.4).
     pub bias_window_s: f64,
-    /// Window propagation. Default [`WindowPropagation::FirstOrder`] with the
-    /// `Θ_max` abandon rule, which R-18 allows: on S2, V and every recording it scores the
-    /// same as `Exact` to three decimals, at a sixth of the per-sample cost.
+    /// Window propagation. Default [`WindowPropagation::Exact`]. First order (with
+    /// the `Θ_max` abandon rule) scores the same on S2, V and the recordings at a sixth of
+    /// the cost, but its `gΘ²/2` truncation corrupts the bias under sustained rotation of
+    /// 5–13 °/s (3° of tilt error on the smooth-rotation test of `crates/baselines`).
     pub bias_window_propagation: WindowPropagation,
     /// `Θ_max` for first-order windows: abandon past this accumulated rotation, rad. Default 10°.
     pub bias_window_max_rotation_rad: f64,
@@ -316,7 +317,7 @@ impl Params {
             bias_random_walk_rad_s_sqrt_s: 1e-5,
             bias_init_sigma_rad_s: 0.5 * DEG,
             bias_window_s: 1.0,
-            bias_window_propagation: WindowPropagation::FirstOrder,
+            bias_window_propagation: WindowPropagation::Exact,
             bias_window_max_rotation_rad: 10.0 * DEG,
             bias_update: BiasUpdate::PerWindow,
             bias_subtract_accel_estimate: false,
