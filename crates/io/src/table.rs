@@ -431,6 +431,9 @@ pub(crate) struct Table {
     /// `special` (`usize::MAX`: none before `special_end`).
     special: usize,
     special_end: usize,
+    /// While a line is incomplete: no `\n` is in `pos..wait_from` (so that the line is searched
+    /// again only once its end has been read).
+    wait_from: usize,
     /// The current record's bytes (without line end) in `buf`, and its fields.
     cur: Range<usize>,
     fields: Vec<Field>,
@@ -488,6 +491,7 @@ impl Table {
             eof: false,
             special: usize::MAX,
             special_end: 0,
+            wait_from: 0,
             cur: 0..0,
             fields: Vec::with_capacity(32),
             numeric: false,
@@ -541,6 +545,7 @@ impl Table {
             self.buf.copy_within(keep..self.end, 0);
             self.end -= keep;
             self.pos -= keep;
+            self.wait_from = self.wait_from.saturating_sub(keep);
             self.cur = self.cur.start.saturating_sub(keep)..self.cur.end.saturating_sub(keep);
             self.prev_line =
                 self.prev_line.start.saturating_sub(keep)..self.prev_line.end.saturating_sub(keep);
@@ -598,6 +603,15 @@ impl Table {
         self.prev_line = self.cur.clone();
         loop {
             let s = self.pos;
+            if self.wait_from > s && !self.eof {
+                // Still no line end in the data read for this line: read on.
+                let from = self.wait_from.min(self.end);
+                if memchr::memchr(LF, &self.buf[from..self.end]).is_none() {
+                    self.wait_from = self.end;
+                    self.refill_for_line(&mut call_pos)?;
+                    continue;
+                }
+            }
             // Data rows: split and scan in one pass, which also finds the line end.
             let first = self.buf.get(s).copied().filter(|_| s < self.end);
             if let Some(c) = first.filter(|&c| self.numeric && c != LF && c != CR) {
@@ -612,6 +626,7 @@ impl Table {
                         // CRLF: the record ends at '\r'; its '\n' goes with the next record.
                         (Some(CR), Some(LF)) => (j + 1, false),
                         (None, _) | (Some(CR), None) if !self.eof => {
+                            self.wait_from = self.end;
                             self.refill_for_line(&mut call_pos)?;
                             continue;
                         }
@@ -636,9 +651,11 @@ impl Table {
                     return Ok(Step::Record);
                 }
             }
-            let (e, terminated) = match memchr::memchr(LF, &self.buf[s..self.end]) {
-                Some(i) => (s + i, true),
+            let from = self.wait_from.max(s).min(self.end);
+            let (e, terminated) = match memchr::memchr(LF, &self.buf[from..self.end]) {
+                Some(i) => (from + i, true),
                 None if !self.eof => {
+                    self.wait_from = self.end;
                     self.refill_for_line(&mut call_pos)?;
                     continue;
                 }
