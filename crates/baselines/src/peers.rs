@@ -323,31 +323,40 @@ impl MadgwickPeer {
     }
 }
 
-impl AttitudeFilter for MadgwickPeer {
-    fn name(&self) -> &str {
-        &self.name
-    }
-    fn update(&mut self, s: &Sample) {
-        let Some((dt, init)) = self.common.advance(s) else {
-            return;
-        };
-        if let Some(q0) = init {
-            self.filter.quat = na_from_ned(&q0);
+/// The [`AttitudeFilter`] methods shared by the two `ahrs`-crate peers (fields `name`,
+/// `filter`, `common`); only the bias differs.
+macro_rules! ahrs_peer_impl {
+    ($peer:ty, |$this:ident| $bias:expr) => {
+        impl AttitudeFilter for $peer {
+            fn name(&self) -> &str {
+                &self.name
+            }
+            fn update(&mut self, s: &Sample) {
+                let Some((dt, init)) = self.common.advance(s) else {
+                    return;
+                };
+                if let Some(q0) = init {
+                    self.filter.quat = na_from_ned(&q0);
+                }
+                *self.filter.sample_period_mut() = dt;
+                let mag = usable_mag(s, self.common.use_mag);
+                ahrs_step(&mut self.filter, &s.gyr_rad_s, &s.acc_m_s2, mag);
+            }
+            fn down_sensor(&self) -> [f64; 3] {
+                down_from_quat_ned(&ned_from_na(&self.filter.quat))
+            }
+            fn roll_pitch_yaw_rad(&self) -> [f64; 3] {
+                self.common.rpy(&ned_from_na(&self.filter.quat))
+            }
+            fn gyro_bias_rad_s(&self) -> Option<[f64; 3]> {
+                let $this = self;
+                $bias
+            }
         }
-        *self.filter.sample_period_mut() = dt;
-        let mag = usable_mag(s, self.common.use_mag);
-        ahrs_step(&mut self.filter, &s.gyr_rad_s, &s.acc_m_s2, mag);
-    }
-    fn down_sensor(&self) -> [f64; 3] {
-        down_from_quat_ned(&ned_from_na(&self.filter.quat))
-    }
-    fn roll_pitch_yaw_rad(&self) -> [f64; 3] {
-        self.common.rpy(&ned_from_na(&self.filter.quat))
-    }
-    fn gyro_bias_rad_s(&self) -> Option<[f64; 3]> {
-        None
-    }
+    };
 }
+
+ahrs_peer_impl!(MadgwickPeer, |_this| None);
 
 /// Mahony's complementary filter through the `ahrs` crate: `mahony` or `mahony-9d`.
 ///
@@ -381,33 +390,11 @@ impl MahonyPeer {
     }
 }
 
-impl AttitudeFilter for MahonyPeer {
-    fn name(&self) -> &str {
-        &self.name
-    }
-    fn update(&mut self, s: &Sample) {
-        let Some((dt, init)) = self.common.advance(s) else {
-            return;
-        };
-        if let Some(q0) = init {
-            self.filter.quat = na_from_ned(&q0);
-        }
-        *self.filter.sample_period_mut() = dt;
-        let mag = usable_mag(s, self.common.use_mag);
-        ahrs_step(&mut self.filter, &s.gyr_rad_s, &s.acc_m_s2, mag);
-    }
-    fn down_sensor(&self) -> [f64; 3] {
-        down_from_quat_ned(&ned_from_na(&self.filter.quat))
-    }
-    fn roll_pitch_yaw_rad(&self) -> [f64; 3] {
-        self.common.rpy(&ned_from_na(&self.filter.quat))
-    }
-    fn gyro_bias_rad_s(&self) -> Option<[f64; 3]> {
-        let e = self.filter.e_int();
-        let ki = self.filter.ki();
-        Some([-ki * e.x, -ki * e.y, -ki * e.z])
-    }
-}
+ahrs_peer_impl!(MahonyPeer, |this| {
+    let e = this.filter.e_int();
+    let ki = this.filter.ki();
+    Some([-ki * e.x, -ki * e.y, -ki * e.z])
+});
 
 // ------------------------------------------------------------------------------------------------
 
