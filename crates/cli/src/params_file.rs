@@ -6,8 +6,8 @@
 
 use anyhow::{bail, Result};
 use cascade_ahrs::{
-    BiasNoiseModel, BiasUpdate, DetectorThreshold, GyroInterpolation, KaRule, Mode, Params,
-    TiltPropagation, WindowPropagation, YawRateSource,
+    AccelLowpass, BiasNoiseModel, BiasUpdate, DetectorThreshold, GyroInterpolation, KaRule, Mode,
+    Params, TiltPropagation, WindowPropagation, YawRateSource,
 };
 use std::path::Path;
 
@@ -122,12 +122,15 @@ fn entries() -> Vec<Entry> {
         bool_entry!(normalize_tilt, "normalise the down vector after predict and update (R-08)"),
         bool_entry!(tilt_bias_uncertainty, "add dt^2 [x]P_b[x]' to the tilt process noise (R-07)"),
         enum_entry!(tilt_propagation, "rotation step of the tilt prediction (eq. 14)", TiltPropagation { "first_order" => FirstOrder, "exact" => Exact }),
-        enum_entry!(gyro_interpolation, "gyro rate over a step: previous sample (paper) or midpoint", GyroInterpolation { "previous" => Previous, "midpoint" => Midpoint, "coning" => Coning }),
+        enum_entry!(gyro_interpolation, "gyro rate over a step: previous sample (paper), midpoint, coning or current sample", GyroInterpolation { "previous" => Previous, "midpoint" => Midpoint, "coning" => Coning, "current" => Current }),
         f64_entry!(adaptive_noise_max_m2_s4, "upper bound of the adaptive noise S_t [(m/s^2)^2]; inf = unbounded"),
         f64_entry!(gyro_scale_uncertainty, "gyro scale-factor uncertainty 1-sigma [1] (0.01 = 1 %), tilt process noise"),
         bool_entry!(adaptive_noise_from_raw, "with the low-pass, S_t also sees the unfiltered innovation"),
         f64_entry!(adaptive_noise_raw_weight, "weight of the unfiltered innovation in S_t [1]"),
         f64_entry!(accel_lowpass_s, "time constant of the gyro-carried low-pass on the tilt measurement [s]; 0 = off"),
+        enum_entry!(accel_lowpass_filter, "shape of that low-pass", AccelLowpass { "first_order" => FirstOrder, "butterworth" => Butterworth }),
+        bool_entry!(accel_lowpass_with_gnss, "keep the low-pass while GNSS velocity arrives (else the raw reading is measured)"),
+        f64_entry!(tilt_bias_horizon_s, "P1 += T^2 [x]db db'[x]' on each bias change db [s]; 0 = off"),
         f64_entry!(tilt_accel_inflation_m2_s4, "R1 += alpha * this when acceleration is detected [(m/s^2)^2]; 0 = off"),
         f64_entry!(detector_window_s, "acceleration detector window T_det [s]"),
         Entry {
@@ -189,6 +192,7 @@ fn entries() -> Vec<Entry> {
         enum_entry!(yaw_rate_source, "rate compared with r_th (R-22)", YawRateSource { "euler_rate" => EulerRate, "body_z" => BodyZ }),
         f64_entry!(gnss_deweight_factor, "GNSS de-weighting factor kappa during fast yaw [1], >= 1"),
         bool_entry!(gnss_accel_compensation, "subtract the GNSS-differenced kinematic acceleration from the tilt measurement"),
+        bool_entry!(gnss_accel_turn_rate, "cross-track part of that acceleration from heading rate x GNSS velocity"),
         bool_entry!(heading_bias_state, "2-state heading filter [psi, b_z] (section 6)"),
         f64_entry!(heading_bias_init_sigma_rad_s, "initial 1-sigma of the heading filter's z bias [rad/s]"),
         f64_entry!(heading_bias_random_walk_rad_s_sqrt_s, "random walk of the heading filter's z bias [rad/s/sqrt(s)]"),

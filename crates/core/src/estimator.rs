@@ -37,6 +37,17 @@ fn nav_to_sensor<T: Real>(down: &Vec3<T>, yaw: T, v: &Vec3<T>) -> Vec3<T> {
     r1.scale(v.0[0]) + r2.scale(v.0[1]) + x.scale(v.0[2])
 }
 
+/// The turning part of the NED kinematic acceleration, `ψ̇ e3 × v = ψ̇ [−v_e, v_n, 0]`,
+/// from the heading rate `ψ̇` (rad/s) and the GNSS velocity `v` (m/s) of a fix `age`
+/// seconds old, first turned by `ψ̇ · age` to the current time.
+fn turn_accel<T: Real>(v: &Vec3<T>, yaw_rate: T, age: T) -> Vec3<T> {
+    let turn = yaw_rate * age;
+    // second-order cos/sin: the turn since the fix is small (≤ 0.5 s of yaw)
+    let (sn, cs) = (turn, T::ONE - T::HALF * turn * turn);
+    let (vn, ve) = (cs * v.0[0] - sn * v.0[1], sn * v.0[0] + cs * v.0[1]);
+    Vec3::new(-yaw_rate * ve, yaw_rate * vn, T::ZERO)
+}
+
 /// Everything the estimator remembers, as plain data (save/restore with
 /// [`Estimator::state`] and [`Estimator::set_state`]).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -250,6 +261,7 @@ impl<T: Real> Estimator<T> {
         let w_step = match p.gyro_interpolation {
             GyroInterpolation::Previous => self.last_gyr,
             GyroInterpolation::Midpoint => (self.last_gyr + gyr).scale(T::HALF),
+            GyroInterpolation::Current => gyr,
             // rotation vector of a linearly varying rate over the step, divided by Δt:
             // (ω₀ + ω₁)/2 + Δt (ω₀ × ω₁)/12 (the second-order "coning" term)
             GyroInterpolation::Coning => {
@@ -275,14 +287,28 @@ impl<T: Real> Estimator<T> {
                     && t_s - ta < GNSS_ACCEL_MAX_AGE_S
                     && self.heading.state().initialised =>
             {
+                let an = match self.gnss_prev {
+                    Some((tv, v)) if p.gnss_accel_turn_rate => turn_accel(
+                        &v,
+                        self.heading.state().yaw_rate_rad_s,
+                        T::from_f64(t_s - tv),
+                    ),
+                    _ => an,
+                };
                 y + nav_to_sensor(&self.tilt.down(), self.heading.yaw(), &an)
             }
             _ => y,
         };
-        let ok = self.tilt.update(p, c, &y_tilt, ka, alpha);
+        // With GNSS velocity arriving, the low-pass is bypassed unless configured
+        // otherwise: a vehicle's sustained accelerations are better handled by the
+        // adaptive noise reacting to the raw innovation (docs/extensions.md).
+        let gnss_aided = matches!(self.gnss_prev, Some((tg, _)) if t_s - tg < GNSS_ACCEL_MAX_AGE_S);
+        let use_lowpass = p.accel_lowpass_with_gnss || !gnss_aided;
+        let ok = self.tilt.update(p, c, &y_tilt, ka, alpha, use_lowpass);
         flags.set(Flags::TILT_UPDATE_REJECTED, !ok);
         // 6. filter 2 (§5)
         let dt_bias = if gap { T::ZERO } else { dt };
+        let bias_before = self.gyro_bias.bias();
         let ev = self.gyro_bias.step(
             p,
             c,
@@ -294,6 +320,11 @@ impl<T: Real> Estimator<T> {
         );
         if ev.updated {
             self.counters.bias_updates += 1;
+            if c.tilt_bias_horizon_s > T::ZERO {
+                let delta = self.gyro_bias.bias() - bias_before;
+                self.tilt
+                    .inflate_for_bias_change(&delta, c.tilt_bias_horizon_s);
+            }
         }
         if ev.skipped {
             self.counters.bias_windows_skipped += 1;

@@ -60,7 +60,7 @@ pub use estimator::{Estimator, State};
 pub use heading::{GnssOutcome, GnssReject};
 pub use math::{Mat3, Vec3};
 pub use params::{
-    BiasNoiseModel, BiasUpdate, DetectorThreshold, GyroInterpolation, KaRule, Mode, ParamError,
-    Params, TiltPropagation, WindowPropagation, YawRateSource,
+    AccelLowpass, BiasNoiseModel, BiasUpdate, DetectorThreshold, GyroInterpolation, KaRule, Mode,
+    ParamError, Params, TiltPropagation, WindowPropagation, YawRateSource,
 };
 pub use real::Real;

@@ -81,6 +81,16 @@ pub enum TiltPropagation {
     Exact,
 }
 
+/// Shape of the gyro-carried low-pass on the tilt measurement (`accel_lowpass_s`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum AccelLowpass {
+    /// First order, `β = Δt/(τ + Δt)` per step.
+    FirstOrder,
+    /// Second-order Butterworth with cut-off `√2/(2π τ)` (bilinear transform at the
+    /// nominal period): −40 dB/decade above the cut-off instead of −20.
+    Butterworth,
+}
+
 /// Which gyro sample drives the step from sample k−1 to k.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum GyroInterpolation {
@@ -91,6 +101,9 @@ pub enum GyroInterpolation {
     /// The midpoint plus the second-order term `Δt (ω_{k−1} × ω_k)/12` of a rate that
     /// varies linearly over the step.
     Coning,
+    /// `ω_k` over the step that ends at sample k: right for gyros whose sample is the
+    /// mean rate over the preceding interval (digitally filtered MEMS outputs).
+    Current,
 }
 
 /// The yaw rate compared with the GNSS de-weighting threshold.
@@ -154,8 +167,9 @@ pub struct Params {
     /// (Paper: [`TiltPropagation::FirstOrder`], eq. 14); see docs/extensions.md.
     pub tilt_propagation: TiltPropagation,
     /// Gyro rate used over the step from sample k−1 to k. Default
-    /// [`GyroInterpolation::Midpoint`] (Paper: [`GyroInterpolation::Previous`], forward
-    /// Euler with the paper's `t−1` indices).
+    /// [`GyroInterpolation::Current`]: a digital MEMS gyro's sample is the mean rate over
+    /// the interval it ends (docs/extensions.md). Paper: [`GyroInterpolation::Previous`],
+    /// forward Euler with the paper's `t−1` indices.
     pub gyro_interpolation: GyroInterpolation,
     /// Upper bound of the adaptive noise `S_t` of eq. 27, (m/s²)². Default infinity
     /// (unbounded, as the paper). A bound keeps the accelerometer correction from
@@ -177,6 +191,19 @@ pub struct Params {
     /// zero-mean accelerations before the adaptive noise sees them. Default 2 s
     /// (Paper: 0, off); see docs/extensions.md.
     pub accel_lowpass_s: f64,
+    /// Shape of that low-pass. Default [`AccelLowpass::Butterworth`]; see docs/extensions.md.
+    pub accel_lowpass_filter: AccelLowpass,
+    /// Keep using the low-pass while GNSS velocity fixes arrive (at most 0.5 s old).
+    /// Default false: with GNSS the tilt measurement is the unfiltered reading, whose
+    /// innovation lets the adaptive noise react at once to a vehicle's sustained
+    /// accelerations (turns, braking); the low-pass still runs so that it is ready
+    /// when GNSS is lost.
+    pub accel_lowpass_with_gnss: bool,
+    /// Memory of the tilt filter over which a wrong gyro bias was integrated, s: each
+    /// bias update that changes the estimate by `Δb` adds `T² x̃ Δb Δbᵀ x̃ᵀ` to `P1`, so
+    /// the tilt error left by the old bias is corrected at once. Default 2 s (Paper: 0,
+    /// off); see docs/extensions.md.
+    pub tilt_bias_horizon_s: f64,
     /// Optional inflation `R1 += α λ_1 I` when acceleration is detected (§4.3), (m/s²)².
     /// Default 0 (off: the paper does not gate filter 1 with α).
     pub tilt_accel_inflation_m2_s4: f64,
@@ -255,6 +282,11 @@ pub struct Params {
     /// rotated into the sensor frame with the current attitude, from the tilt measurement
     /// (extension). Default true (Paper: false). Inert without GNSS.
     pub gnss_accel_compensation: bool,
+    /// In that compensation, take the cross-track (turning) part as `ψ̇ × v` from the
+    /// gyro's heading rate and the last GNSS velocity instead of the velocity difference,
+    /// which lags a turn's onset by a fix interval; the along-track and vertical parts
+    /// stay differenced. Default true (Paper: false).
+    pub gnss_accel_turn_rate: bool,
     /// Use the 2-state heading filter `[ψ, b_z]` (§6): the GNSS course also estimates
     /// the residual z-gyro bias. Default false, as the specification: with rest detection
     /// the 1-state filter is better on S2, V and gis-drive; without rest detection the
@@ -303,9 +335,12 @@ impl Params {
             normalize_tilt: true,
             tilt_bias_uncertainty: false,
             tilt_propagation: TiltPropagation::Exact,
-            gyro_interpolation: GyroInterpolation::Midpoint,
+            gyro_interpolation: GyroInterpolation::Current,
             adaptive_noise_max_m2_s4: f64::INFINITY,
             accel_lowpass_s: 2.0,
+            accel_lowpass_filter: AccelLowpass::Butterworth,
+            accel_lowpass_with_gnss: false,
+            tilt_bias_horizon_s: 2.0,
             gyro_scale_uncertainty: 0.01,
             adaptive_noise_from_raw: false,
             adaptive_noise_raw_weight: 1.0,
@@ -337,6 +372,7 @@ impl Params {
             yaw_rate_source: YawRateSource::EulerRate,
             gnss_deweight_factor: 10.0,
             gnss_accel_compensation: true,
+            gnss_accel_turn_rate: true,
             heading_bias_state: false,
             heading_bias_init_sigma_rad_s: 0.1 * DEG,
             heading_bias_random_walk_rad_s_sqrt_s: 3e-4,
@@ -369,7 +405,11 @@ impl Params {
             gyro_scale_uncertainty: 0.0,
             rest_detection: false,
             accel_lowpass_s: 0.0,
+            accel_lowpass_filter: AccelLowpass::FirstOrder,
+            accel_lowpass_with_gnss: true,
+            tilt_bias_horizon_s: 0.0,
             gnss_accel_compensation: false,
+            gnss_accel_turn_rate: false,
             ..Self::recommended()
         }
     }
@@ -471,6 +511,12 @@ pub struct Coefficients<T> {
     pub gyro_scale_var: T,
     /// Low-pass time constant of the tilt measurement, s (0 = off).
     pub accel_lowpass_s: T,
+    /// Bias-change horizon of the tilt covariance, s (0 = off).
+    pub tilt_bias_horizon_s: T,
+    /// Butterworth low-pass `[b0, a1, a2]` at the nominal period (`b1 = 2 b0`, `b2 = b0`).
+    pub accel_lowpass_ba: [T; 3],
+    /// Variance gain of that low-pass on white noise, `Σ h_k²`.
+    pub accel_lowpass_noise_gain: T,
     /// Bound of `S_t`, (m/s²)².
     pub adaptive_noise_max: T,
     /// `λ_1`, (m/s²)².
@@ -556,6 +602,21 @@ impl Params {
         non_negative(
             "tilt_accel_inflation_m2_s4",
             self.tilt_accel_inflation_m2_s4,
+        )?;
+        non_negative("accel_lowpass_s", self.accel_lowpass_s)?;
+        non_negative("gyro_scale_uncertainty", self.gyro_scale_uncertainty)?;
+        non_negative("tilt_bias_horizon_s", self.tilt_bias_horizon_s)?;
+        check(
+            "adaptive_noise_max_m2_s4",
+            self.adaptive_noise_max_m2_s4,
+            self.adaptive_noise_max_m2_s4 >= 0.0,
+            ">= 0 (m/s^2)^2, infinity for unbounded",
+        )?;
+        check(
+            "adaptive_noise_raw_weight",
+            self.adaptive_noise_raw_weight,
+            self.adaptive_noise_raw_weight > 0.0 && self.adaptive_noise_raw_weight <= 1.0,
+            "(0, 1]",
         )?;
         positive("detector_window_s", self.detector_window_s)?;
         check(
@@ -688,12 +749,49 @@ impl Params {
             tilt_init_var: t(self.tilt_init_var),
             adaptive_noise_max: t(self.adaptive_noise_max_m2_s4),
             accel_lowpass_s: t(self.accel_lowpass_s),
+            tilt_bias_horizon_s: t(self.tilt_bias_horizon_s),
+            accel_lowpass_ba: butterworth(self.accel_lowpass_s, dt_s).map(t),
+            accel_lowpass_noise_gain: t(butterworth_noise_gain(self.accel_lowpass_s, dt_s)),
             gyro_scale_var: t(self.gyro_scale_uncertainty * self.gyro_scale_uncertainty),
             tilt_accel_inflation: t(self.tilt_accel_inflation_m2_s4),
             innovation_average: self.innovation_average_samples,
             max_gap_s: self.max_gap_s,
         })
     }
+}
+
+/// Second-order Butterworth low-pass `[b0, a1, a2]` (`b1 = 2 b0`, `b2 = b0`, `a0 = 1`)
+/// for the time constant `tau_s` at the period `dt_s`: cut-off `f_c = √2/(2π τ)`, bilinear
+/// transform with pre-warping, `c = tan(π f_c Δt)`. `[1, 0, 0]` (pass-through) for `τ = 0`.
+pub fn butterworth(tau_s: f64, dt_s: f64) -> [f64; 3] {
+    if tau_s <= 0.0 {
+        return [1.0, 0.0, 0.0];
+    }
+    let fc = core::f64::consts::SQRT_2 / (2.0 * core::f64::consts::PI * tau_s);
+    let c = libm::tan(core::f64::consts::PI * fc * dt_s);
+    let d = c * c + core::f64::consts::SQRT_2 * c + 1.0;
+    [
+        c * c / d,
+        2.0 * (c * c - 1.0) / d,
+        (1.0 - core::f64::consts::SQRT_2 * c + c * c) / d,
+    ]
+}
+
+/// `Σ h_k²` of the impulse response of [`butterworth`]: the factor by which the
+/// filter scales the variance of white noise.
+pub fn butterworth_noise_gain(tau_s: f64, dt_s: f64) -> f64 {
+    let [b0, a1, a2] = butterworth(tau_s, dt_s);
+    // impulse response by the difference equation, until it has decayed
+    let (mut s1, mut s2, mut sum) = (0.0, 0.0, 0.0);
+    let n = ((40.0 * tau_s / dt_s) as usize).clamp(16, 4_000_000);
+    for k in 0..n {
+        let x = if k == 0 { 1.0 } else { 0.0 };
+        let y = b0 * x + s1;
+        s1 = 2.0 * b0 * x - a1 * y + s2;
+        s2 = b0 * x - a2 * y;
+        sum += y * y;
+    }
+    sum
 }
 
 #[cfg(test)]

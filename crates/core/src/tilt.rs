@@ -7,7 +7,7 @@
 //! covariance that adapts to the innovation (eq. 25–27).
 
 use crate::math::{rotation_exp, Mat3, Vec3};
-use crate::params::{Coefficients, Params, TiltPropagation, INNOVATION_CAPACITY};
+use crate::params::{AccelLowpass, Coefficients, Params, TiltPropagation, INNOVATION_CAPACITY};
 use crate::real::Real;
 
 /// Smallest diagonal element kept in a covariance (§12).
@@ -65,6 +65,9 @@ pub struct TiltState<T> {
     pub accel_lowpass_valid: bool,
     /// Blend factor `β = Δt/(τ + Δt)` of the last step.
     pub accel_lowpass_beta: T,
+    /// Butterworth filter memory (transposed direct form II), in the current sensor
+    /// frame, m/s².
+    pub accel_lowpass_memory_m_s2: [Vec3<T>; 2],
 }
 
 impl<T: Real> TiltState<T> {
@@ -82,6 +85,7 @@ impl<T: Real> TiltState<T> {
             accel_lowpass_m_s2: Vec3::zero(),
             accel_lowpass_valid: false,
             accel_lowpass_beta: T::ONE,
+            accel_lowpass_memory_m_s2: [Vec3::zero(); 2],
         }
     }
 }
@@ -122,6 +126,15 @@ impl<T: Real> TiltFilter<T> {
         self.state.accel_lowpass_valid = false;
     }
 
+    /// Add the tilt error that a change `delta_bias` (rad/s) of the gyro-bias estimate
+    /// implies: the old bias was integrated for about `horizon_s` seconds of the
+    /// filter's memory, `P1 += T² x̃ Δb Δbᵀ x̃ᵀ`, so the accelerometer pulls the state
+    /// back at once instead of at the slow rate its small covariance allows.
+    pub fn inflate_for_bias_change(&mut self, delta_bias: &Vec3<T>, horizon_s: T) {
+        let d = self.state.down.cross(delta_bias).scale(horizon_s);
+        self.state.cov = self.state.cov + d.outer(&d);
+    }
+
     /// Prediction, eqs. 13–17, with the bias-corrected rate `ω̂ = ω_G − b̂`
     /// over the step `dt` (s). `bias_cov` is `P_b` for the optional R-07 term.
     pub fn predict(
@@ -152,12 +165,17 @@ impl<T: Real> TiltFilter<T> {
             // carry the low-passed reading into the new sensor frame like any NED-fixed vector
             s.accel_lowpass_m_s2 = a.mul_vec(&s.accel_lowpass_m_s2);
             s.accel_lowpass_beta = dt / (c.accel_lowpass_s + dt);
+            if p.accel_lowpass_filter == AccelLowpass::Butterworth {
+                s.accel_lowpass_memory_m_s2 = s.accel_lowpass_memory_m_s2.map(|m| a.mul_vec(&m));
+            }
         }
         s.cov = cap(p, a.congruence(&s.cov) + q).floor_diag(T::from_f64(COV_FLOOR));
     }
 
     /// Update, eqs. 20–29, with the gravity reading `y` (m/s²), the model gain `k_a`
-    /// (eq. 28) and the detector flag (for the optional α inflation). Returns
+    /// (eq. 28) and the detector flag (for the optional α inflation). With
+    /// `use_lowpass` false the low-pass (when configured) keeps filtering but the
+    /// measurement is the unfiltered reading. Returns
     /// `false` (and leaves the prior) if the innovation covariance is not SPD.
     pub fn update(
         &mut self,
@@ -166,6 +184,7 @@ impl<T: Real> TiltFilter<T> {
         y: &Vec3<T>,
         ka: T,
         accel_detected: bool,
+        use_lowpass: bool,
     ) -> bool {
         let s = &mut self.state;
         let g = c.g;
@@ -174,16 +193,35 @@ impl<T: Real> TiltFilter<T> {
         let mut accel_var = c.accel_var;
         let y_raw = *y;
         let y = if c.accel_lowpass_s > T::ZERO {
-            if s.accel_lowpass_valid {
+            let [b0, a1, a2] = c.accel_lowpass_ba;
+            // the variance of white noise through the low-pass
+            let var_gain = if !s.accel_lowpass_valid {
+                // start in steady state on the first reading
+                s.accel_lowpass_m_s2 = *y;
+                s.accel_lowpass_memory_m_s2 = [y.scale(T::ONE - b0), y.scale(b0 - a2)];
+                s.accel_lowpass_valid = true;
+                T::ONE
+            } else if p.accel_lowpass_filter == AccelLowpass::Butterworth {
+                // transposed direct form II, b1 = 2 b0, b2 = b0
+                let [m1, m2] = s.accel_lowpass_memory_m_s2;
+                let out = y.scale(b0) + m1;
+                s.accel_lowpass_memory_m_s2 = [
+                    y.scale(T::TWO * b0) - out.scale(a1) + m2,
+                    y.scale(b0) - out.scale(a2),
+                ];
+                s.accel_lowpass_m_s2 = out;
+                c.accel_lowpass_noise_gain
+            } else {
                 let b = s.accel_lowpass_beta;
                 s.accel_lowpass_m_s2 += (*y - s.accel_lowpass_m_s2).scale(b);
-                // variance of white noise through the first-order low-pass
-                accel_var *= b / (T::TWO - b);
+                b / (T::TWO - b)
+            };
+            if use_lowpass {
+                accel_var *= var_gain;
+                s.accel_lowpass_m_s2
             } else {
-                s.accel_lowpass_m_s2 = *y;
-                s.accel_lowpass_valid = true;
+                *y
             }
-            s.accel_lowpass_m_s2
         } else {
             *y
         };
@@ -197,7 +235,7 @@ impl<T: Real> TiltFilter<T> {
         // average eᵀe over the last N_S samples. With the low-pass and
         // `adaptive_noise_from_raw`, S_t sees the unfiltered innovation: it reacts at
         // once to the onset of a sustained acceleration.
-        let ee_now = if p.adaptive_noise_from_raw && c.accel_lowpass_s > T::ZERO {
+        let ee_now = if p.adaptive_noise_from_raw && use_lowpass && c.accel_lowpass_s > T::ZERO {
             let er = y_raw - s.accel_ext_m_s2.scale(ka) - s.down.scale(g);
             // the low-pass passes a sustained acceleration whole but averages white noise
             e.norm_sq()
@@ -328,7 +366,7 @@ mod tests {
             let roll = rate * k as f64 * dt;
             let y = dcm_from_euler(roll, 0.0, 0.0).row(2).scale(g);
             f.predict(&p, &c, &w, dt, &Mat3::zero());
-            assert!(f.update(&p, &c, &y, 0.15, false));
+            assert!(f.update(&p, &c, &y, 0.15, false, true));
         }
         let ((roll, pitch), (sr, sp)) = f.roll_pitch_with_sigma();
         assert!((roll - 30f64.to_radians()).abs() < 0.05f64.to_radians());
@@ -344,7 +382,7 @@ mod tests {
         f.initialise(&c, &Vec3::new(0.0, 0.0, 9.8));
         for _ in 0..3000 {
             f.predict(&p, &c, &Vec3::zero(), 0.01, &Mat3::zero());
-            f.update(&p, &c, &y, 0.15, false);
+            f.update(&p, &c, &y, 0.15, false, true);
         }
         assert!((f.down() - y.normalized()).norm() < 1e-4);
     }

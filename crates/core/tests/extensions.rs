@@ -3,7 +3,7 @@
 
 mod common;
 use cascade_ahrs::math::{dcm_from_euler, rotation_exp, Mat3, Vec3};
-use cascade_ahrs::{Estimator, GyroInterpolation, Mode, Params, TiltPropagation};
+use cascade_ahrs::{AccelLowpass, Estimator, GyroInterpolation, Mode, Params, TiltPropagation};
 use cascade_ahrs_sim::{simulate, Profile, Scenario, SimConfig};
 use common::rmse;
 
@@ -26,6 +26,15 @@ impl Normal {
     }
 }
 
+/// How the simulated gyro samples the rate.
+#[derive(Clone, Copy, PartialEq)]
+enum GyroSampling {
+    /// The rate at the sample instant.
+    Instant,
+    /// The mean rate over the interval the sample ends (digital MEMS gyros).
+    IntervalMean,
+}
+
 /// Run a body-rate profile `w(t)` from level at 100 Hz with a noise-free accelerometer
 /// (no external acceleration) and return the largest inclination error, degrees.
 fn max_inclination_error(
@@ -33,6 +42,17 @@ fn max_inclination_error(
     w: impl Fn(f64) -> Vec3<f64>,
     gyro_scale: f64,
     t_end: f64,
+) -> f64 {
+    max_inclination_error_sampled(p, w, gyro_scale, t_end, GyroSampling::Instant)
+}
+
+/// [`max_inclination_error`] with a choice of gyro sampling.
+fn max_inclination_error_sampled(
+    p: Params,
+    w: impl Fn(f64) -> Vec3<f64>,
+    gyro_scale: f64,
+    t_end: f64,
+    sampling: GyroSampling,
 ) -> f64 {
     let dt = 0.01;
     let mut est = Estimator::<f64>::new(p, dt).unwrap_or_else(|e| panic!("{e}"));
@@ -42,15 +62,22 @@ fn max_inclination_error(
     let n = (t_end / dt).round() as usize;
     for k in 0..=n {
         let t = k as f64 * dt;
+        let mut mean_rate = w(t);
         if k > 0 {
+            mean_rate = Vec3::zero();
             for j in 0..100 {
                 let ts = t - dt + (j as f64 + 0.5) * dt / 100.0;
                 c = c.mul_mat(&rotation_exp(&w(ts).scale(dt / 100.0)));
+                mean_rate += w(ts).scale(0.01);
             }
         }
         let down = c.row(2);
         let f = down.scale(-G);
-        let gyr = w(t).scale(1.0 + gyro_scale);
+        let rate = match sampling {
+            GyroSampling::Instant => w(t),
+            GyroSampling::IntervalMean => mean_rate,
+        };
+        let gyr = rate.scale(1.0 + gyro_scale);
         est.update_imu(t, gyr.0, f.0);
         let d = Vec3(est.down_sensor());
         let ang = d.cross(&down).norm().atan2(d.dot(&down)) / DEG;
@@ -89,14 +116,15 @@ fn exact_tilt_rotation_at_fast_rates() {
     );
 }
 
-/// GIVEN a rate about a horizontal axis that ramps at 1500 °/s², WHEN the step uses
-/// the midpoint of the two gyro samples rather than holding the previous one, THEN the
-/// tilt follows; holding lags by ω̇Δt/2 per step.
+/// GIVEN a gyro sampled at the instant and a rate about a horizontal axis that ramps at
+/// 1500 °/s², WHEN the step uses the midpoint of the two gyro samples rather than holding
+/// the previous one, THEN the tilt follows; holding lags by ω̇Δt/2 per step.
 #[test]
 fn midpoint_gyro_under_angular_acceleration() {
     let w = |t: f64| Vec3::new(0.0, 1500.0 * DEG * t, 0.0);
     let base = Params {
         gyro_scale_uncertainty: 0.0,
+        gyro_interpolation: GyroInterpolation::Midpoint,
         ..Params::default()
     };
     let mid = max_inclination_error(base, w, 0.0, 0.6);
@@ -116,6 +144,38 @@ fn midpoint_gyro_under_angular_acceleration() {
     );
 }
 
+/// GIVEN a gyro whose samples are the mean rate over the interval each one ends (as a
+/// digitally filtered MEMS gyro outputs) and a rate that ramps at 1500 °/s², WHEN each
+/// step integrates the sample that ends it (the default), THEN the tilt follows; the
+/// midpoint of two such samples is the rate half a sample earlier, and the tilt lags by
+/// ωΔt/2 (4.5° at 900 °/s).
+#[test]
+fn current_gyro_sample_for_interval_mean_gyros() {
+    let w = |t: f64| Vec3::new(0.0, 1500.0 * DEG * t, 0.0);
+    let base = Params {
+        gyro_scale_uncertainty: 0.0,
+        ..Params::default()
+    };
+    assert_eq!(base.gyro_interpolation, GyroInterpolation::Current);
+    let mean = GyroSampling::IntervalMean;
+    let current = max_inclination_error_sampled(base, w, 0.0, 0.6, mean);
+    let mid = max_inclination_error_sampled(
+        Params {
+            gyro_interpolation: GyroInterpolation::Midpoint,
+            ..base
+        },
+        w,
+        0.0,
+        0.6,
+        mean,
+    );
+    assert!(current < 0.3, "current-sample error {current} deg");
+    assert!(
+        mid > 1.0 && mid > 5.0 * current,
+        "midpoint {mid} vs current sample {current} deg"
+    );
+}
+
 /// GIVEN a gyro with a 3 % scale-factor error turning 2 s at 360 °/s and then holding,
 /// WHEN the tilt process noise includes the scale-factor term, THEN the covariance
 /// opens during the rotation and the accelerometer pulls the tilt back faster: the
@@ -129,11 +189,16 @@ fn scale_factor_noise_speeds_recovery() {
             Vec3::zero()
         }
     };
-    let with = max_inclination_error(Params::default(), w, 0.03, 6.0);
+    // the raw accelerometer as the measurement, so only the covariance differs
+    let base = Params {
+        accel_lowpass_s: 0.0,
+        ..Params::default()
+    };
+    let with = max_inclination_error(base, w, 0.03, 6.0);
     let without = max_inclination_error(
         Params {
             gyro_scale_uncertainty: 0.0,
-            ..Params::default()
+            ..base
         },
         w,
         0.03,
@@ -230,54 +295,140 @@ fn two_state_heading_filter_lowers_heading_error() {
 /// zero-mean acceleration averages out and the tilt error is much smaller.
 #[test]
 fn accel_lowpass_averages_oscillating_acceleration() {
-    let run = |lp: f64| {
-        let p = Params {
-            accel_lowpass_s: lp,
-            rest_detection: false,
-            ..Params::default()
-        };
-        let mut est = Estimator::<f64>::new(p, 0.01).unwrap_or_else(|e| panic!("{e}"));
-        let c = dcm_from_euler(10.0 * DEG, -5.0 * DEG, 0.0);
-        let mut worst: f64 = 0.0;
-        for k in 0..6000 {
-            let t = k as f64 * 0.01;
-            let a_ned = Vec3::new(6.0 * (2.0 * std::f64::consts::PI * t).sin(), 0.0, 0.0);
-            // f = Cᵀ(a − g e3)
-            let f = c.transpose().mul_vec(&(a_ned - Vec3::new(0.0, 0.0, G)));
-            est.update_imu(t, [0.2 * DEG, 0.0, 0.0], f.0);
-            if k > 1000 {
-                let d = Vec3(est.down_sensor());
-                let down = c.row(2);
-                worst = worst.max(d.cross(&down).norm().atan2(d.dot(&down)) / DEG);
-            }
-        }
-        worst
-    };
-    let with = run(Params::default().accel_lowpass_s);
-    let without = run(0.0);
-    // measured: 5.3° against 9.6°
+    let with = shaken_worst_error(Params::default());
+    let without = shaken_worst_error(Params {
+        accel_lowpass_s: 0.0,
+        ..Params::default()
+    });
     assert!(
-        with < 0.7 * without,
+        with < 0.5 * without,
         "low-pass {with} vs none {without} deg"
     );
 }
 
-/// GIVEN S2 with the low-pass on, WHEN the kinematic acceleration differenced from the
-/// GNSS velocities is removed from the tilt measurement, THEN the turns' sustained
-/// lateral acceleration no longer lingers in the low-pass: roll and pitch stay within the
-/// paper-reproduction bands, far better than without the compensation.
+/// Worst inclination error after the first 10 s of 60 s of the shaken unit (tilted
+/// 10°/−5°, ±6 m/s² at 1 Hz along north, 0.2 °/s x-gyro error, no rest updates).
+fn shaken_worst_error(p: Params) -> f64 {
+    shaken_worst_error_with_gyro_error(p, 0.2 * DEG)
+}
+
+/// [`shaken_worst_error`] with a chosen x-gyro error, rad/s.
+fn shaken_worst_error_with_gyro_error(p: Params, gyro_error_rad_s: f64) -> f64 {
+    let p = Params {
+        rest_detection: false,
+        ..p
+    };
+    let mut est = Estimator::<f64>::new(p, 0.01).unwrap_or_else(|e| panic!("{e}"));
+    let c = dcm_from_euler(10.0 * DEG, -5.0 * DEG, 0.0);
+    let mut worst: f64 = 0.0;
+    for k in 0..6000 {
+        let t = k as f64 * 0.01;
+        let a_ned = Vec3::new(6.0 * (2.0 * std::f64::consts::PI * t).sin(), 0.0, 0.0);
+        // f = Cᵀ(a − g e3)
+        let f = c.transpose().mul_vec(&(a_ned - Vec3::new(0.0, 0.0, G)));
+        est.update_imu(t, [gyro_error_rad_s, 0.0, 0.0], f.0);
+        if k > 1000 {
+            let d = Vec3(est.down_sensor());
+            let down = c.row(2);
+            worst = worst.max(d.cross(&down).norm().atan2(d.dot(&down)) / DEG);
+        }
+    }
+    worst
+}
+
+/// GIVEN S2, whose turns start and stop instantly, WHEN the turning acceleration
+/// `ψ̇ × v` (gyro heading rate, last GNSS velocity turned to the present) is removed from
+/// the tilt measurement, THEN roll is better than without compensation, and far better
+/// than with the acceleration differenced from consecutive fixes, which lags each turn's
+/// onset and end by a fix interval.
 #[test]
-fn gnss_acceleration_compensation_keeps_vehicle_accuracy() {
+fn turn_rate_compensation_removes_the_turn_acceleration() {
     let run = simulate(&SimConfig::new(Scenario::S2, Profile::Consumer, 1));
     let p = common::params_for(&run, Mode::Recommended);
-    let (_, with) = common::score(&run, p);
-    let (_, without) = common::score(
-        &run,
-        Params {
-            gnss_accel_compensation: false,
-            ..p
-        },
+    let roll = |p: Params| rmse(&common::score(&run, p).1.all.roll_deg);
+    let turn = roll(p);
+    let differenced = roll(Params {
+        gnss_accel_turn_rate: false,
+        ..p
+    });
+    let none = roll(Params {
+        gnss_accel_compensation: false,
+        ..p
+    });
+    // measured: 0.035° against 0.056° (none) and 0.19° (differenced)
+    assert!(
+        turn < 0.045 && turn < 0.8 * none && turn < 0.4 * differenced,
+        "roll RMSE: turn rate {turn}, none {none}, differenced {differenced}"
     );
-    let (a, b) = (rmse(&with.all.roll_deg), rmse(&without.all.roll_deg));
-    assert!(a < 0.25 && a < 0.6 * b, "roll with {a} vs without {b}");
+}
+
+/// GIVEN S2 with GNSS velocity, WHEN the tilt measurement is the raw reading while fixes
+/// arrive (the default) rather than the low-passed one, THEN the adaptive noise sees a
+/// speed change or a pitch-over at once: pitch RMSE is several times lower.
+#[test]
+fn raw_measurement_while_gnss_aided() {
+    let run = simulate(&SimConfig::new(Scenario::S2, Profile::Consumer, 1));
+    let p = common::params_for(&run, Mode::Recommended);
+    let pitch = |p: Params| rmse(&common::score(&run, p).1.all.pitch_deg);
+    let raw = pitch(p);
+    let lowpassed = pitch(Params {
+        accel_lowpass_with_gnss: true,
+        ..p
+    });
+    // measured: 0.022° against 0.10°
+    assert!(
+        raw < 0.04 && raw < 0.5 * lowpassed,
+        "pitch RMSE raw {raw} vs low-passed {lowpassed}"
+    );
+}
+
+/// GIVEN S2 with a 0.2 °/s x-gyro turn-on bias that tilts the estimate during the first
+/// bias window, WHEN each bias update opens the tilt covariance by the tilt error the old
+/// bias left, THEN that start-up roll error is removed faster.
+#[test]
+fn bias_change_opens_the_tilt_covariance() {
+    let run = simulate(&SimConfig::new(Scenario::S2, Profile::Consumer, 1));
+    let p = common::params_for(&run, Mode::Recommended);
+    // roll RMSE over the first 10 s (level and straight)
+    let start_roll = |p: Params| {
+        let out = common::run(&run, p);
+        let n = 1000;
+        let se: f64 = out.est[..n]
+            .iter()
+            .zip(&run.truth[..n])
+            .map(|(e, t)| (e.roll_rad - t.roll_rad).powi(2))
+            .sum();
+        (se / n as f64).sqrt() / DEG
+    };
+    let with = start_roll(p);
+    let without = start_roll(Params {
+        tilt_bias_horizon_s: 0.0,
+        ..p
+    });
+    // measured: 0.180° against 0.215°
+    assert!(
+        with < 0.9 * without,
+        "start-up roll RMSE {with} vs {without} deg"
+    );
+}
+
+/// GIVEN the hand-shaken unit of `accel_lowpass_averages_oscillating_acceleration` with
+/// an exact gyro, WHEN the low-pass is a second-order Butterworth rather than first order
+/// (same time constant), THEN the 1 Hz motion is attenuated ~6 times more (−40 instead
+/// of −20 dB/decade) and the worst tilt error is smaller.
+#[test]
+fn butterworth_lowpass_attenuates_hand_motion_more() {
+    let with = shaken_worst_error_with_gyro_error(Params::default(), 0.0);
+    let first = shaken_worst_error_with_gyro_error(
+        Params {
+            accel_lowpass_filter: AccelLowpass::FirstOrder,
+            ..Params::default()
+        },
+        0.0,
+    );
+    // measured: 1.72° against 2.17°
+    assert!(
+        with < 0.85 * first,
+        "Butterworth {with} vs first order {first} deg"
+    );
 }
