@@ -65,13 +65,13 @@ fn stream_rows(
         }
     });
     let mut n = 0u64;
-    let summary = replay::run(est, imu, gnss.iter().copied(), |o| {
+    let summary = replay::run(est, imu, gnss.iter().copied(), |t, e| {
         n += 1;
         if n % PROGRESS_STEP == 0 {
             bar.inc(PROGRESS_STEP);
         }
         if write_err.is_none() {
-            if let Err(e) = writer.write_row(&o.to_row()) {
+            if let Err(e) = writer.write_row(&replay::snapshot(e, t).to_row()) {
                 write_err = Some(e.into());
             }
         }
@@ -317,14 +317,29 @@ pub struct Evaluated {
     pub series: RecordingSeries,
 }
 
-/// Evaluate one recording (estimate given or computed).
-pub fn eval_one(src: &Source, est_file: Option<&Path>, params: Params) -> Result<Evaluated> {
+/// Evaluate one recording (estimate given or computed). `keep_outputs`: also keep every
+/// estimator output (sigmas, internals) in [`Evaluated::out`], for plots; without it
+/// only the evaluation form is built and `out` is empty.
+pub fn eval_one(
+    src: &Source,
+    est_file: Option<&Path>,
+    params: Params,
+    keep_outputs: bool,
+) -> Result<Evaluated> {
     let loaded = logs::load(src)?;
-    let out = match est_file {
-        Some(f) => read_estimate(f)?,
-        None => logs::estimate(&loaded, params)?.0,
+    let (out, samples) = match est_file {
+        Some(f) => {
+            let out = read_estimate(f)?;
+            let samples = logs::est_samples(&out);
+            (out, samples)
+        }
+        None if keep_outputs => {
+            let out = logs::estimate(&loaded, params)?.0;
+            let samples = logs::est_samples(&out);
+            (out, samples)
+        }
+        None => (Vec::new(), logs::estimate_samples(&loaded, params)?),
     };
-    let samples = logs::est_samples(&out);
     let (metrics, series) = logs::score(&loaded, &samples)?;
     Ok(Evaluated {
         loaded,
@@ -358,7 +373,7 @@ pub fn eval(opts: &EvalOptions, params: Params) -> Result<()> {
             samples,
             metrics,
             series,
-        } = eval_one(&src, opts.est.as_deref(), params)?;
+        } = eval_one(&src, opts.est.as_deref(), params, opts.plot.is_some())?;
         imu_rows += loaded.imu.len();
         if !opts.json {
             print_reports(&loaded.reports);

@@ -3,7 +3,7 @@
 
 use crate::replay::{self, EstOut, GnssIn, ImuIn, ReplaySummary};
 use anyhow::{bail, Context, Result};
-use cascade_ahrs::{Estimator, Flags, Params};
+use cascade_ahrs::{Estimator, Flags, Params, Vec3};
 use cascade_ahrs_eval::{EstSample, RecordingMetrics, RecordingOptions, RecordingSeries, TruthRef};
 use cascade_ahrs_io::{
     GnssReader, ImuRow, LogLayout, Mount, ReadReport, Recording, TaggedRows, TruthRow,
@@ -206,9 +206,50 @@ pub fn estimate(l: &Loaded, params: Params) -> Result<(Vec<EstOut>, ReplaySummar
         &mut est,
         l.imu.iter().copied(),
         l.gnss.iter().copied(),
-        |o| out.push(*o),
+        |t, e| out.push(replay::snapshot(e, t)),
     );
     Ok((out, summary))
+}
+
+/// Run the f64 estimator over a loaded source and keep only the evaluation form of its
+/// outputs ([`est_samples`] of [`estimate`] without the sigmas and internals).
+pub fn estimate_samples(l: &Loaded, params: Params) -> Result<Vec<EstSample>> {
+    let mut est = Estimator::<f64>::new(params, l.nominal_dt_s)
+        .map_err(|e| anyhow::anyhow!("{}: {e}", l.name))?;
+    let mut samples = Vec::with_capacity(l.imu.len());
+    let mut heading_initialised = Vec::with_capacity(l.imu.len());
+    replay::run(
+        &mut est,
+        l.imu.iter().copied(),
+        l.gnss.iter().copied(),
+        |t_s, e| {
+            let f = e.flags();
+            let down = e.down_sensor();
+            let (roll_rad, pitch_rad) = cascade_ahrs::math::roll_pitch_from_down(&Vec3(down));
+            heading_initialised.push(f.contains(Flags::HEADING_INITIALISED));
+            samples.push(EstSample {
+                t_s,
+                roll_rad,
+                pitch_rad,
+                yaw_rad: e.yaw_rad(),
+                bias_rad_s: Some(e.gyro_bias_rad_s()),
+                grav_sensor: Some(down),
+                accel_flag: f.contains(Flags::ACCEL_DETECTED),
+                gnss_used: f.contains(Flags::GNSS_USED),
+            });
+        },
+    );
+    // as `est_samples`: an absolute heading only from its initialisation on
+    if heading_initialised.iter().any(|&h| h) {
+        for (s, _) in samples
+            .iter_mut()
+            .zip(&heading_initialised)
+            .filter(|(_, h)| !**h)
+        {
+            s.yaw_rad = f64::NAN;
+        }
+    }
+    Ok(samples)
 }
 
 /// Estimator outputs in the evaluation form. When a GNSS course initialised the heading
@@ -373,6 +414,35 @@ mod tests {
             e[0].abs() < 1e-12 && e[1].abs() < 1e-12 && (e[2] - 0.5).abs() < 1e-12,
             "{e:?}"
         );
+    }
+
+    // `eval` without plots builds the evaluation form directly: it must equal the form
+    // built from every output (`estimate` + `est_samples`), the path with plots.
+    #[test]
+    fn direct_samples_equal_the_samples_of_the_full_outputs() {
+        use cascade_ahrs_sim::{simulate, Profile, Scenario, SimConfig};
+        let run = simulate(&SimConfig::new(Scenario::S2, Profile::Consumer, 1));
+        let n = 12_000; // 120 s: the first GNSS course, turns and bias updates
+        let loaded = Loaded {
+            name: "s2".into(),
+            imu: crate::simrun::imu_of(&run).take(n).collect(),
+            gnss: crate::simrun::gnss_of(&run)
+                .take_while(|g| g.t_s <= run.imu[n - 1].t_s)
+                .collect(),
+            truth: None,
+            nominal_dt_s: run.dt_s,
+            reports: Vec::new(),
+            frd_like: true,
+            mount: Mount::identity(),
+        };
+        let p = Params::default();
+        let direct = estimate_samples(&loaded, p).unwrap_or_else(|e| panic!("{e}"));
+        let full = est_samples(&estimate(&loaded, p).unwrap_or_else(|e| panic!("{e}")).0);
+        assert_eq!(direct.len(), n);
+        for (a, b) in direct.iter().zip(&full) {
+            // NaN-aware equality, field by field
+            assert_eq!(format!("{a:?}"), format!("{b:?}"));
+        }
     }
 
     #[test]

@@ -1,5 +1,10 @@
 //! `cascade-ahrs`: the command line of the cascade attitude estimator.
 
+/// mimalloc keeps freed pages for reuse: `eval` allocates and frees a few large vectors
+/// per recording, which the system allocator maps and unmaps afresh each time.
+#[global_allocator]
+static ALLOCATOR: mimalloc::MiMalloc = mimalloc::MiMalloc;
+
 mod commands;
 mod compare;
 mod demo;

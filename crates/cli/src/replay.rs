@@ -52,7 +52,8 @@ pub struct ReplaySummary {
     pub bias_updates: u64,
 }
 
-fn snapshot<T: Real>(est: &Estimator<T>, t_s: f64) -> EstOut {
+/// Every output of the estimator after the sample at `t_s`.
+pub fn snapshot<T: Real>(est: &Estimator<T>, t_s: f64) -> EstOut {
     let ((roll, pitch), (sr, sp)) = est.roll_pitch_with_sigma_rad();
     let f = |v: T| v.to_f64();
     let a3 = |a: [T; 3]| a.map(f);
@@ -75,12 +76,13 @@ fn snapshot<T: Real>(est: &Estimator<T>, t_s: f64) -> EstOut {
 
 /// Run the cascade over time-ordered streams. Each GNSS fix is applied right
 /// after the first IMU sample at or after its time (ALGORITHM.md §7). `sink`
-/// receives the output after every IMU sample (also skipped ones, flagged).
+/// receives the sample time and the estimator after every IMU sample (also skipped
+/// ones, flagged), and reads the outputs it needs (e.g. [`snapshot`]).
 pub fn run<T: Real>(
     est: &mut Estimator<T>,
     imu: impl IntoIterator<Item = ImuIn>,
     gnss: impl IntoIterator<Item = GnssIn>,
-    mut sink: impl FnMut(&EstOut),
+    mut sink: impl FnMut(f64, &Estimator<T>),
 ) -> ReplaySummary {
     let mut gnss = gnss.into_iter().peekable();
     for s in imu {
@@ -94,7 +96,7 @@ pub fn run<T: Real>(
                 break;
             }
         }
-        sink(&snapshot(est, s.t_s));
+        sink(s.t_s, est);
     }
     let k = est.counters();
     ReplaySummary {
@@ -116,6 +118,6 @@ pub fn run_collect(
 ) -> Result<(Vec<EstOut>, ReplaySummary), cascade_ahrs::ParamError> {
     let mut est = Estimator::<f64>::new(params, dt_s)?;
     let mut out = Vec::new();
-    let summary = run(&mut est, imu, gnss, |o| out.push(*o));
+    let summary = run(&mut est, imu, gnss, |t, e| out.push(snapshot(e, t)));
     Ok((out, summary))
 }

@@ -42,14 +42,22 @@ pub fn quat_to_matrix(q: [f64; 4]) -> Option<[[f64; 3]; 3]> {
 /// `R(q) = Rz(yaw)·Ry(pitch)·Rx(roll)`; roll and yaw in (−π, π], pitch in [−π/2, π/2].
 pub fn quat_to_euler_zyx(q: [f64; 4]) -> Option<[f64; 3]> {
     let r = quat_to_matrix(q)?;
-    let roll = r[2][1].atan2(r[2][2]);
-    let pitch = -(r[2][0].clamp(-1.0, 1.0)).asin();
-    let yaw = r[1][0].atan2(r[0][0]);
-    Some([
-        crate::stats::wrap_pi(roll),
-        pitch,
-        crate::stats::wrap_pi(yaw),
-    ])
+    let [roll, pitch] = roll_pitch_from_matrix(&r);
+    Some([roll, pitch, yaw_from_matrix(&r)])
+}
+
+/// ZYX roll in (−π, π] and pitch in [−π/2, π/2] of a rotation matrix (as
+/// [`quat_to_euler_zyx`]).
+pub fn roll_pitch_from_matrix(r: &[[f64; 3]; 3]) -> [f64; 2] {
+    [
+        crate::stats::wrap_pi(r[2][1].atan2(r[2][2])),
+        -(r[2][0].clamp(-1.0, 1.0)).asin(),
+    ]
+}
+
+/// ZYX yaw in (−π, π] of a rotation matrix (as [`quat_to_euler_zyx`]).
+pub fn yaw_from_matrix(r: &[[f64; 3]; 3]) -> f64 {
+    crate::stats::wrap_pi(r[1][0].atan2(r[0][0]))
 }
 
 /// Unit "down" vector of the NED frame expressed in the sensor frame,

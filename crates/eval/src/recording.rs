@@ -31,7 +31,9 @@
 //! (offset-removed) heading error of the scored rows versus time; unwrapping runs over all
 //! rows with a heading error, in truth order, so masked gaps do not break continuity.
 
-use crate::geometry::{angle_between, down_in_sensor_from_quat, norm3, quat_to_euler_zyx};
+use crate::geometry::{
+    angle_between, norm3, quat_to_matrix, roll_pitch_from_matrix, yaw_from_matrix,
+};
 use crate::paper::{EstSample, TruthRef};
 use crate::stats::{
     angle_diff, circular_mean, linear_fit, unwrap_in_place, wrap_pi, Stats, StatsAccumulator,
@@ -335,13 +337,12 @@ fn evaluate(
 
     let mut cursor = 0usize;
     for (i, r) in truth.iter().enumerate() {
-        let eul_and_down = r
-            .q_wxyz
-            .and_then(|q| Some((quat_to_euler_zyx(q)?, down_in_sensor_from_quat(q)?)));
-        let Some((eul, d_true)) = eul_and_down else {
+        // R(q) once per row; only the angles a metric needs are computed from it
+        let Some(m) = r.q_wxyz.and_then(quat_to_matrix) else {
             n_invalid += 1;
             continue;
         };
+        let d_true = [m[2][0], m[2][1], m[2][2]];
         let Some(e) = match_estimate_from(est, r.t_s, opts.matching, &mut cursor) else {
             n_unmatched += 1;
             continue;
@@ -353,11 +354,12 @@ fn evaluate(
         s.scored[i] = moving_ok;
         s.inclination_deg[i] = angle_between(e.down_in_sensor(), d_true).to_degrees();
         if opts.frd_like {
-            s.roll_deg[i] = angle_diff(e.roll_rad, eul[0]).to_degrees();
-            s.pitch_deg[i] = angle_diff(e.pitch_rad, eul[1]).to_degrees();
+            let [roll, pitch] = roll_pitch_from_matrix(&m);
+            s.roll_deg[i] = angle_diff(e.roll_rad, roll).to_degrees();
+            s.pitch_deg[i] = angle_diff(e.pitch_rad, pitch).to_degrees();
         }
         if !e.yaw_rad.is_nan() {
-            raw_heading[i] = angle_diff(e.yaw_rad, eul[2]);
+            raw_heading[i] = angle_diff(e.yaw_rad, yaw_from_matrix(&m));
         }
         if let (Some(be), Some(bt)) = (e.bias_rad_s, r.bias_rad_s) {
             let err = [
