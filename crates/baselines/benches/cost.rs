@@ -176,8 +176,8 @@ fn bench_stages<T: Real>(c: &mut Criterion, input: &Input, label: &str) {
     g.bench_function(format!("tilt-{label}"), |b| {
         b.iter_batched(
             || {
-                let mut f = TiltFilter::<T>::new(&co);
-                f.initialise(&co, &y[0]);
+                let mut f = TiltFilter::<T>::new(&p, &co);
+                f.initialise(&p, &co, &y[0]);
                 f
             },
             |mut f| {

@@ -11,8 +11,8 @@ fn main() {
     let c = p
         .coefficients::<f64>(0.01)
         .unwrap_or_else(|e| panic!("{e}"));
-    let mut f = TiltFilter::new(&c);
-    f.initialise(&c, &Vec3::new(0.1, 0.2, 9.7));
+    let mut f = TiltFilter::new(&p, &c);
+    f.initialise(&p, &c, &Vec3::new(0.1, 0.2, 9.7));
     let n = 2_000_000;
     let w = Vec3::new(0.01, -0.02, 0.03);
     let y = Vec3::new(0.1, 0.2, 9.7);

@@ -24,8 +24,8 @@ pub struct DetectorState<T> {
     pub partial_sum: T,
     /// Samples in the current block.
     pub partial_count: usize,
-    /// Last window statistic `RMS_t`, m/s².
-    pub rms_m_s2: T,
+    /// Samples in the window behind `sum + partial_sum` (`RMS_t² = (sum + partial_sum)/n`).
+    pub window_samples: usize,
     /// Last decision `α_t`.
     pub detected: bool,
     /// Time of the last raw detection (for the hold-off), s.
@@ -44,7 +44,7 @@ impl<T: Real> DetectorState<T> {
             sum: T::ZERO,
             partial_sum: T::ZERO,
             partial_count: 0,
-            rms_m_s2: T::ZERO,
+            window_samples: 0,
             detected: false,
             last_detection_t_s: f64::NEG_INFINITY,
             ka: ka0,
@@ -112,13 +112,11 @@ impl<T: Real> AccelDetector<T> {
             s.partial_count = 0;
         }
         let n = s.filled * c.detector_block + s.partial_count;
+        s.window_samples = n;
+        // RMS_t > τ_a as Σd² > τ_a² n: no square root or division per sample
         let total = (s.sum + s.partial_sum).max(T::ZERO);
-        s.rms_m_s2 = if n > 0 {
-            (total / T::from_f64(n as f64)).sqrt()
-        } else {
-            T::ZERO
-        };
-        let raw = s.rms_m_s2 > c.detector_threshold;
+        let tau = c.detector_threshold;
+        let raw = n > 0 && tau >= T::ZERO && total > tau * tau * T::from_f64(n as f64);
         if raw {
             s.last_detection_t_s = t_s;
         }
@@ -147,7 +145,11 @@ impl<T: Real> AccelDetector<T> {
 
     /// Last window statistic `RMS_t`, m/s².
     pub fn rms_m_s2(&self) -> T {
-        self.state.rms_m_s2
+        let s = &self.state;
+        if s.window_samples == 0 {
+            return T::ZERO;
+        }
+        ((s.sum + s.partial_sum).max(T::ZERO) / T::from_f64(s.window_samples as f64)).sqrt()
     }
 }
 

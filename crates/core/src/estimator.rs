@@ -120,10 +120,11 @@ impl<T: Real> Estimator<T> {
     /// period sets the per-sample noise, the detector window and the bias window.
     pub fn new(params: Params, sample_period_s: f64) -> Result<Self, ParamError> {
         let coeffs = params.coefficients::<T>(sample_period_s)?;
+        let tilt = TiltFilter::new(&params, &coeffs);
         Ok(Estimator {
             params,
             detector: AccelDetector::new(&coeffs),
-            tilt: TiltFilter::new(&coeffs),
+            tilt,
             gyro_bias: GyroBiasFilter::new(&coeffs),
             heading: HeadingFilter::new(&coeffs),
             rest: RestDetector::default(),
@@ -144,7 +145,7 @@ impl<T: Real> Estimator<T> {
     pub fn reset(&mut self) {
         let c = &self.coeffs;
         self.detector = AccelDetector::new(c);
-        self.tilt = TiltFilter::new(c);
+        self.tilt = TiltFilter::new(&self.params, c);
         self.gyro_bias = GyroBiasFilter::new(c);
         self.heading = HeadingFilter::new(c);
         self.rest = RestDetector::default();
@@ -221,7 +222,7 @@ impl<T: Real> Estimator<T> {
 
         if !self.initialised {
             // §8: x⁺_0 = y/|y|, P1_0, a⁺_0 = 0, b⁺_0 = 0, ψ held at 0 until GNSS.
-            self.tilt.initialise(c, &y);
+            self.tilt.initialise(p, c, &y);
             let alpha = self.detector.update(c, t_s, y.norm());
             self.detector.ka(c, p.ka_rule);
             let ev = self
@@ -502,7 +503,7 @@ impl<T: Real> Estimator<T> {
     }
     /// Covariance of the tilt state `P1` (row-major).
     pub fn tilt_covariance(&self) -> [[T; 3]; 3] {
-        self.tilt.state().cov.0
+        self.tilt.state().cov.matrix(&self.tilt.down()).0
     }
     /// Covariance of the gyro bias `P_b`, (rad/s)² (row-major).
     pub fn gyro_bias_covariance(&self) -> [[T; 3]; 3] {

@@ -407,15 +407,17 @@ impl<T: Real> Mul for Mat3<T> {
 const ROTATION_SERIES_MAX_ANGLE_SQ: f64 = 0.05 * 0.05;
 
 /// Rotation matrix of the rotation vector `phi` (Rodrigues' formula): `Exp([phi×])`.
+#[inline]
 pub fn rotation_exp<T: Real>(phi: &Vec3<T>) -> Mat3<T> {
     let th2 = phi.norm_sq();
     let (a, b) = if th2 < T::from_f64(ROTATION_SERIES_MAX_ANGLE_SQ) {
         // Taylor series to θ⁴: sin θ/θ = 1 − θ²/6 + θ⁴/120, (1 − cos θ)/θ² = 1/2 − θ²/24 + θ⁴/720.
         // The first omitted terms (θ⁶/5040, θ⁶/40320) are below 5e−16 for θ ≤ 0.05 rad.
+        // (products with the reciprocals: a division by a constant stays a division)
         let th4 = th2 * th2;
         (
-            T::ONE - th2 / T::from_f64(6.0) + th4 / T::from_f64(120.0),
-            T::HALF - th2 / T::from_f64(24.0) + th4 / T::from_f64(720.0),
+            T::ONE - th2 * T::from_f64(1.0 / 6.0) + th4 * T::from_f64(1.0 / 120.0),
+            T::HALF - th2 * T::from_f64(1.0 / 24.0) + th4 * T::from_f64(1.0 / 720.0),
         )
     } else {
         let th = th2.sqrt();

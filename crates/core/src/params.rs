@@ -768,7 +768,9 @@ pub fn butterworth(tau_s: f64, dt_s: f64) -> [f64; 3] {
         return [1.0, 0.0, 0.0];
     }
     let fc = core::f64::consts::SQRT_2 / (2.0 * core::f64::consts::PI * tau_s);
-    let c = libm::tan(core::f64::consts::PI * fc * dt_s);
+    // tan as sin/cos: the two are linked anyway, tan would add 0.8 KB on a Cortex-M
+    let arg = core::f64::consts::PI * fc * dt_s;
+    let c = libm::sin(arg) / libm::cos(arg);
     let d = c * c + core::f64::consts::SQRT_2 * c + 1.0;
     [
         c * c / d,

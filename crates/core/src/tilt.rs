@@ -15,6 +15,9 @@ const COV_FLOOR: f64 = 1e-15;
 /// Without normalisation (Paper mode) the state norm is renormalised only when it
 /// leaves `[1/NORM_GUARD, NORM_GUARD]`: a numerical guard that keeps a diverging run finite.
 const NORM_GUARD: f64 = 1e3;
+/// The structured covariance's extra direction joins the tangent part once `|u|²` falls
+/// below this fraction of it.
+const EXTRA_FLUSH: f64 = 1e-2;
 /// Largest covariance element kept (numerical guard for diverging runs).
 const COV_CEILING: f64 = 1e6;
 
@@ -40,13 +43,116 @@ fn cap<T: Real>(p: &Params, m: Mat3<T>) -> Mat3<T> {
     Mat3(m.0.map(|r| r.map(|v| v.clamp(-c, c))))
 }
 
+/// The tilt covariance `P1`, in one of two exact forms.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum TiltCovariance<T> {
+    /// The full symmetric matrix: first-order propagation (eq. 14, not a rotation),
+    /// the R-07 bias term or an unnormalised state make `P1` a general matrix.
+    Full(Mat3<T>),
+    /// `P1 = tangent · (I − x xᵀ) + u uᵀ + along · x xᵀ` about the state `x`, with `u ⊥ x`.
+    /// The form is kept whenever `A` is a rotation (`A P Aᵀ` keeps it about `A x` with
+    /// `A u`), the process noise is `q (I − x xᵀ)` (eq. 17 plus the scale-factor term)
+    /// and `R1 = r I`: the update then has a closed form (Sherman–Morrison). It follows
+    /// the state when an update moves it (the full matrix stays put), which is where the
+    /// two forms differ (5e−5 rad over 30 s of fast rotation, the test
+    /// `structured_covariance_matches_the_full_matrix`). A few scalars and one vector
+    /// replace the 3×3 products and the inverse (docs/extensions.md).
+    Structured {
+        /// Variance across the state, in every tangent direction.
+        tangent: T,
+        /// Extra variance `u uᵀ` in one tangent direction (from bias changes).
+        extra: Vec3<T>,
+        /// Variance along the state.
+        along: T,
+    },
+}
+
+impl<T: Real> TiltCovariance<T> {
+    /// The matrix about the state `x`.
+    pub fn matrix(&self, x: &Vec3<T>) -> Mat3<T> {
+        match *self {
+            TiltCovariance::Full(m) => m,
+            TiltCovariance::Structured {
+                tangent,
+                extra,
+                along,
+            } => {
+                crate::math::perp_projector(x, tangent)
+                    + extra.outer(&extra)
+                    + x.outer(x).scale(along)
+            }
+        }
+    }
+
+    /// `tr P1`.
+    pub fn trace(&self) -> T {
+        match self {
+            TiltCovariance::Full(m) => m.trace(),
+            TiltCovariance::Structured {
+                tangent,
+                extra,
+                along,
+            } => *tangent + *tangent + extra.norm_sq() + *along,
+        }
+    }
+
+    /// `P1 + v I`.
+    fn add_identity(&self, v: T) -> Self {
+        match *self {
+            TiltCovariance::Full(m) => TiltCovariance::Full(m + Mat3::diag(v)),
+            TiltCovariance::Structured {
+                tangent,
+                extra,
+                along,
+            } => TiltCovariance::Structured {
+                tangent: tangent + v,
+                extra,
+                along: along + v,
+            },
+        }
+    }
+}
+
+/// `u uᵀ + d dᵀ` (both vectors ⊥ x) as `w wᵀ + λ₂ (I − x xᵀ)`: `w` the principal
+/// direction with the larger eigenvalue, the smaller eigenvalue `λ₂` spread over the
+/// tangent plane (which covers its own direction: conservative). Returns `(w, λ₂)`.
+fn merge_rank_one<T: Real>(u: &Vec3<T>, d: &Vec3<T>) -> (Vec3<T>, T) {
+    // eigen-decomposition of the Gram matrix G = [[u·u, u·d], [u·d, d·d]]: an
+    // eigenvector (p, q) of G gives the eigenvector p u + q d of u uᵀ + d dᵀ
+    let (a, b, c) = (u.norm_sq(), u.dot(d), d.norm_sq());
+    let m = (a + c) * T::HALF;
+    let h = (a - c) * T::HALF;
+    let r = (h * h + b * b).sqrt();
+    let (l1, l2) = (m + r, (m - r).max(T::ZERO));
+    // the better conditioned of the two forms of the eigenvector of λ₁
+    let (p1, q1) = (b, l1 - a);
+    let (p2, q2) = (l1 - c, b);
+    let (p, q) = if p1 * p1 + q1 * q1 >= p2 * p2 + q2 * q2 {
+        (p1, q1)
+    } else {
+        (p2, q2)
+    };
+    let n = (p * p + q * q).sqrt();
+    if !(n > T::ZERO) {
+        // u and d both zero, or G a multiple of I (any direction is principal)
+        return if a >= c { (*u, l2) } else { (*d, l2) };
+    }
+    // |p u + q d|² = λ₁ (p² + q²): unit (p, q) gives w with w wᵀ = λ₁ ŵ ŵᵀ
+    (u.scale(p / n) + d.scale(q / n), l2)
+}
+
+/// The covariance form the parameters allow (see [`TiltCovariance`]).
+fn structured(p: &Params) -> bool {
+    p.tilt_propagation == TiltPropagation::Exact && !p.tilt_bias_uncertainty && p.normalize_tilt
+}
+
 /// Plain-data state of the tilt filter.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct TiltState<T> {
     /// Posterior down vector `x⁺` in the sensor frame.
     pub down: Vec3<T>,
     /// Its covariance `P1⁺`.
-    pub cov: Mat3<T>,
+    pub cov: TiltCovariance<T>,
     /// Posterior external acceleration `a⁺ = y − g x⁺` (eq. 29), paper sign, m/s².
     pub accel_ext_m_s2: Vec3<T>,
     /// Last adaptive noise `S_t` (eq. 27), (m/s²)².
@@ -71,11 +177,20 @@ pub struct TiltState<T> {
 }
 
 impl<T: Real> TiltState<T> {
-    /// Level (`x = e3`) with the initial covariance.
-    pub fn new(init_var: T) -> Self {
+    /// Level (`x = e3`) with the initial covariance `init_var · I`, kept in the form
+    /// `p` allows.
+    pub fn new(p: &Params, init_var: T) -> Self {
         TiltState {
             down: Vec3::e3(),
-            cov: Mat3::diag(init_var),
+            cov: if structured(p) {
+                TiltCovariance::Structured {
+                    tangent: init_var,
+                    extra: Vec3::zero(),
+                    along: init_var,
+                }
+            } else {
+                TiltCovariance::Full(Mat3::diag(init_var))
+            },
             accel_ext_m_s2: Vec3::zero(),
             adaptive_noise: T::ZERO,
             innovation_m_s2: Vec3::zero(),
@@ -98,9 +213,9 @@ pub struct TiltFilter<T> {
 
 impl<T: Real> TiltFilter<T> {
     /// A level filter with `P1_0` from the coefficients.
-    pub fn new(c: &Coefficients<T>) -> Self {
+    pub fn new(p: &Params, c: &Coefficients<T>) -> Self {
         TiltFilter {
-            state: TiltState::new(c.tilt_init_var),
+            state: TiltState::new(p, c.tilt_init_var),
         }
     }
 
@@ -115,24 +230,40 @@ impl<T: Real> TiltFilter<T> {
     }
 
     /// Initialise from one gravity reading: `x⁺_0 = y/|y|`, `P1_0`, `a⁺_0 = 0` (§8).
-    pub fn initialise(&mut self, c: &Coefficients<T>, y: &Vec3<T>) {
-        self.state = TiltState::new(c.tilt_init_var);
+    pub fn initialise(&mut self, p: &Params, c: &Coefficients<T>, y: &Vec3<T>) {
+        self.state = TiltState::new(p, c.tilt_init_var);
         self.state.down = y.normalized();
     }
 
     /// Re-open the covariance (after a gap) without moving the state.
     pub fn reopen(&mut self, c: &Coefficients<T>) {
-        self.state.cov = self.state.cov + Mat3::diag(c.tilt_init_var);
+        self.state.cov = self.state.cov.add_identity(c.tilt_init_var);
         self.state.accel_lowpass_valid = false;
     }
 
     /// Add the tilt error that a change `delta_bias` (rad/s) of the gyro-bias estimate
     /// implies: the old bias was integrated for about `horizon_s` seconds of the
-    /// filter's memory, `P1 += T² x̃ Δb Δbᵀ x̃ᵀ`, so the accelerometer pulls the state
-    /// back at once instead of at the slow rate its small covariance allows.
+    /// filter's memory, a tilt error of `d = T (x × Δb)`; `P1 += d dᵀ`, so the
+    /// accelerometer pulls the state back at once in that direction instead of at the
+    /// slow rate a small `P1` allows.
     pub fn inflate_for_bias_change(&mut self, delta_bias: &Vec3<T>, horizon_s: T) {
-        let d = self.state.down.cross(delta_bias).scale(horizon_s);
-        self.state.cov = self.state.cov + d.outer(&d);
+        let x = self.state.down;
+        let d = x.cross(delta_bias).scale(horizon_s);
+        self.state.cov = match self.state.cov {
+            TiltCovariance::Full(m) => TiltCovariance::Full(m + d.outer(&d)),
+            TiltCovariance::Structured {
+                tangent,
+                extra,
+                along,
+            } => {
+                let (w, spill) = merge_rank_one(&extra, &d);
+                TiltCovariance::Structured {
+                    tangent: tangent + spill,
+                    extra: w,
+                    along,
+                }
+            }
+        };
     }
 
     /// Prediction, eqs. 13–17, with the bias-corrected rate `ω̂ = ω_G − b̂`
@@ -155,12 +286,12 @@ impl<T: Real> TiltFilter<T> {
         let x = s.down;
         // plus the scale-factor term (σ_sf |ω̂| Δt)² (extension, docs/extensions.md)
         let rate_var = c.gyro_psd * dt + c.gyro_scale_var * w_hat.norm_sq() * dt * dt;
-        let mut q = crate::math::perp_projector(&x, rate_var);
-        if p.tilt_bias_uncertainty {
-            // + Δt² x̃ P_b x̃ᵀ
-            q = q + x.skew().congruence(&bias_cov.scale(dt * dt));
-        }
-        s.down = guard(p, a.mul_vec(&x)); // R-08 normalisation in Recommended mode
+        // R-08 normalisation in Recommended mode; an exact rotation keeps the norm (to
+        // rounding, which the update's normalisation removes)
+        s.down = match p.tilt_propagation {
+            TiltPropagation::Exact if p.normalize_tilt => a.mul_vec(&x),
+            _ => guard(p, a.mul_vec(&x)),
+        };
         if c.accel_lowpass_s > T::ZERO {
             // carry the low-passed reading into the new sensor frame like any NED-fixed vector
             s.accel_lowpass_m_s2 = a.mul_vec(&s.accel_lowpass_m_s2);
@@ -169,7 +300,40 @@ impl<T: Real> TiltFilter<T> {
                 s.accel_lowpass_memory_m_s2 = s.accel_lowpass_memory_m_s2.map(|m| a.mul_vec(&m));
             }
         }
-        s.cov = cap(p, a.congruence(&s.cov) + q).floor_diag(T::from_f64(COV_FLOOR));
+        let floor = T::from_f64(COV_FLOOR);
+        s.cov = match s.cov {
+            // A P Aᵀ keeps the form about A x with A u: only the tangent part gains Q
+            TiltCovariance::Structured {
+                tangent,
+                extra,
+                along,
+            } => {
+                let mut tangent = tangent + rate_var;
+                let mut u = Vec3::zero();
+                let u2 = extra.norm_sq();
+                if u2 > T::from_f64(EXTRA_FLUSH) * tangent {
+                    u = a.mul_vec(&extra);
+                    // keep u ⊥ x against rounding
+                    u -= s.down.scale(u.dot(&s.down));
+                } else {
+                    // a small extra direction joins the tangent part (conservative)
+                    tangent += u2;
+                }
+                TiltCovariance::Structured {
+                    tangent: tangent.max(floor),
+                    extra: u,
+                    along: along.max(floor),
+                }
+            }
+            TiltCovariance::Full(m) => {
+                let mut q = crate::math::perp_projector(&x, rate_var);
+                if p.tilt_bias_uncertainty {
+                    // + Δt² x̃ P_b x̃ᵀ
+                    q = q + x.skew().congruence(&bias_cov.scale(dt * dt));
+                }
+                TiltCovariance::Full(cap(p, a.congruence(&m) + q).floor_diag(floor))
+            }
+        };
     }
 
     /// Update, eqs. 20–29, with the gravity reading `y` (m/s²), the model gain `k_a`
@@ -262,10 +426,11 @@ impl<T: Real> TiltFilter<T> {
         // eq. 26–27: S = (eᵀe − g² tr P1⁻ − tr R_A)/3 (R-09 sign), clamped ≥ 0.
         let tr_hph = g * g * s.cov.trace();
         let tr_ra = three * accel_var;
+        let third = T::from_f64(1.0 / 3.0);
         let s_raw = if p.adaptive_noise_literal_sign {
-            (ee_avg - tr_hph + tr_ra) / three // as printed
+            (ee_avg - tr_hph + tr_ra) * third // as printed
         } else {
-            (ee_avg - tr_hph - tr_ra) / three
+            (ee_avg - tr_hph - tr_ra) * third
         };
         s.adaptive_noise = s_raw.max(T::ZERO).min(c.adaptive_noise_max);
         // eq. 23 with R_acc = S I (eq. 25), optional α inflation (§4.3).
@@ -274,20 +439,62 @@ impl<T: Real> TiltFilter<T> {
             r1 += c.tilt_accel_inflation;
         }
         // Sm = g² P1⁻ + R1, K = g P1⁻ Sm⁻¹.
-        let sm = s.cov.scale(g * g) + Mat3::diag(r1);
-        let Some(sm_inv) = sm.inverse_sym() else {
-            return false;
-        };
         // R1 = r1·I commutes with P1⁻, so I − gK = r1 Sm⁻¹ and the Joseph form
         // (I − gK) P⁻ (I − gK)ᵀ + K R1 Kᵀ reduces exactly to P⁺ = r1 Sm⁻¹ P⁻, which is
         // symmetric positive definite by construction; then K = (g / r1) P⁺.
-        let cov = sm_inv.mul_sym(&s.cov).scale(r1);
-        let xp = guard(p, s.down + cov.mul_vec(&e).scale(g / r1)); // K e, R-08
-        if !xp.is_finite() || !cov.diag_finite() {
+        let floor = T::from_f64(COV_FLOOR);
+        let (xp, cov) = match s.cov {
+            TiltCovariance::Structured {
+                tangent,
+                extra,
+                along,
+            } => {
+                // P⁺ = r1 Sm⁻¹ P part by part: c = g² tangent + r1 scales the tangent
+                // part by r1/c, u by r1/√(c (c + g²|u|²)) (Sherman–Morrison), the part
+                // along x by r1/(g² along + r1); then K e = (g/r1) P⁺ e.
+                let g2 = g * g;
+                let (ct, ca) = (g2 * tangent + r1, g2 * along + r1);
+                let cu = ct * (ct + g2 * extra.norm_sq());
+                if !(ct > T::ZERO && ca > T::ZERO && cu > T::ZERO) {
+                    return false;
+                }
+                // independent divisions (each part's 1/c), the rest products
+                let (inv_ct, inv_ca) = (T::ONE / ct, T::ONE / ca);
+                let x = s.down;
+                let ex = x.dot(&e);
+                // K e = (g/r1) P⁺ e with the r1 of P⁺ cancelled
+                let mut ke = (e - x.scale(ex)).scale(g * tangent * inv_ct)
+                    + x.scale(ex * g * along * inv_ca);
+                let mut extra_post = extra;
+                if extra != Vec3::zero() {
+                    ke += extra.scale(extra.dot(&e) * g * r1 / cu);
+                    extra_post = extra.scale(r1 / cu.sqrt());
+                }
+                let cov = TiltCovariance::Structured {
+                    tangent: (tangent * r1 * inv_ct).max(floor),
+                    extra: extra_post,
+                    along: (along * r1 * inv_ca).max(floor),
+                };
+                (guard(p, x + ke), cov)
+            }
+            TiltCovariance::Full(m) => {
+                let sm = m.scale(g * g) + Mat3::diag(r1);
+                let Some(sm_inv) = sm.inverse_sym() else {
+                    return false;
+                };
+                let cov = sm_inv.mul_sym(&m).scale(r1);
+                if !cov.diag_finite() {
+                    return false;
+                }
+                let xp = guard(p, s.down + cov.mul_vec(&e).scale(g / r1)); // K e, R-08
+                (xp, TiltCovariance::Full(cap(p, cov).floor_diag(floor)))
+            }
+        };
+        if !xp.is_finite() {
             return false;
         }
         s.down = xp;
-        s.cov = cap(p, cov).floor_diag(T::from_f64(COV_FLOOR));
+        s.cov = cov;
         // eq. 29: a⁺ = y − g x⁺
         s.accel_ext_m_s2 = *y - s.down.scale(g);
         true
@@ -311,7 +518,7 @@ impl<T: Real> TiltFilter<T> {
         // ∂φ/∂x and ∂θ/∂x of eq. 2–3.
         let jr = Vec3::new(T::ZERO, x3 / h2s, -x2 / h2s);
         let jp = Vec3::new(-h / r2, x1 * x2 / (h * r2), x1 * x3 / (h * r2));
-        let p = &self.state.cov;
+        let p = &self.state.cov.matrix(&x);
         let var_r = jr.dot(&p.mul_vec(&jr)).max(T::ZERO);
         let var_p = jp.dot(&p.mul_vec(&jp)).max(T::ZERO);
         ((roll, pitch), (var_r.sqrt(), var_p.sqrt()))
@@ -356,11 +563,11 @@ mod tests {
     #[test]
     fn tracks_pure_roll_rotation() {
         let (p, c) = setup();
-        let mut f = TiltFilter::new(&c);
+        let mut f = TiltFilter::new(&p, &c);
         let rate = 5f64.to_radians();
         let w = Vec3::new(rate, 0.0, 0.0);
         let g = c.g;
-        f.initialise(&c, &Vec3::new(0.0, 0.0, g));
+        f.initialise(&p, &c, &Vec3::new(0.0, 0.0, g));
         let dt = 0.01;
         for k in 1..=600 {
             let roll = rate * k as f64 * dt;
@@ -374,12 +581,88 @@ mod tests {
         assert!(sr > 0.0 && sp > 0.0 && sr < 0.01);
     }
 
+    // The structured covariance is the full one in fewer numbers: run both forms side by
+    // side on a consistent rotation (gyro and accelerometer agree, plus a disturbance),
+    // with bias-change inflations and a reopen. They differ in where Q is added (about x
+    // before the rotation in the full form, after it in the structured one), in the
+    // structured form following x when the update moves it (the full matrix stays put),
+    // and, after an inflation onto an existing extra direction, by the spread of the
+    // smaller eigenvalue over the tangent plane. Measured: 5e-5 rad, 0.4 % of tr P.
+    #[test]
+    fn structured_covariance_matches_the_full_matrix() {
+        let (p, c) = setup();
+        let mut st = TiltFilter::new(&p, &c);
+        assert!(matches!(st.state().cov, TiltCovariance::Structured { .. }));
+        let mut truth = dcm_from_euler(0.3, -0.2, 0.0);
+        st.initialise(&p, &c, &truth.row(2).scale(c.g));
+        let mut full = st;
+        let mut s = *full.state();
+        s.cov = TiltCovariance::Full(s.cov.matrix(&s.down));
+        full.set_state(s);
+        let (mut worst, mut worst_p): (f64, f64) = (0.0, 0.0);
+        let dt = 0.01;
+        for k in 0..3000 {
+            let t = k as f64 * dt;
+            let w = Vec3::new(0.8 * (1.3 * t).sin(), 0.5 * (0.7 * t).cos(), 0.3);
+            // body rates: C_k = C_{k-1} Exp(ω Δt), down = third row of C
+            truth = truth.mul_mat(&rotation_exp(&w.scale(dt)));
+            let y = truth.row(2).scale(c.g) + Vec3::new(0.3 * (5.0 * t).sin(), 0.0, 0.1);
+            for f in [&mut st, &mut full] {
+                f.predict(&p, &c, &w, dt, &Mat3::zero());
+                assert!(f.update(&p, &c, &y, 0.15, false, true));
+                if k == 500 || k == 1000 || k == 1700 {
+                    f.inflate_for_bias_change(&Vec3::new(1e-3, -2e-3, 5e-4), 2.0);
+                }
+                if k == 1500 {
+                    f.reopen(&c);
+                }
+            }
+            let (a, b) = (st.state(), full.state());
+            worst = worst.max((a.down - b.down).norm());
+            let (ma, mb) = (a.cov.matrix(&a.down), b.cov.matrix(&b.down));
+            let scale = mb.trace();
+            for i in 0..3 {
+                for j in 0..3 {
+                    worst_p = worst_p.max((ma.0[i][j] - mb.0[i][j]).abs() / scale);
+                }
+            }
+        }
+        std::println!("largest differences: state {worst:e}, covariance {worst_p:e} of tr P");
+        assert!(worst < 2e-4, "largest state difference {worst:e}");
+        assert!(
+            worst_p < 1e-2,
+            "largest covariance difference {worst_p:e} of tr P"
+        );
+    }
+
+    // u uᵀ + d dᵀ = w wᵀ + λ₂ ê êᵀ with ê ⊥ w: the remainder is rank one, PSD, of trace λ₂.
+    #[test]
+    fn merge_rank_one_keeps_the_principal_direction() {
+        let x = Vec3::new(0.2, -0.3, 0.9).normalized();
+        let perp = |v: Vec3<f64>| v - x.scale(v.dot(&x));
+        for (u, d) in [
+            (Vec3::new(1e-3, 2e-3, 0.0), Vec3::new(-5e-4, 1e-3, 3e-4)),
+            (Vec3::zero(), Vec3::new(1e-3, 0.0, 0.0)),
+            (Vec3::new(2e-3, 0.0, 1e-3), Vec3::zero()),
+            (Vec3::new(1e-3, 1e-3, 0.0), Vec3::new(1e-3, 1e-3, 0.0)),
+        ] {
+            let (u, d) = (perp(u), perp(d));
+            let (w, l2) = merge_rank_one(&u, &d);
+            let rest = u.outer(&u) + d.outer(&d) - w.outer(&w);
+            let frob = rest.0.iter().flatten().map(|v| v * v).sum::<f64>().sqrt();
+            assert!(l2 >= 0.0);
+            assert!((rest.trace() - l2).abs() < 1e-15, "{u:?} {d:?}");
+            assert!((frob - l2).abs() < 1e-12, "{u:?} {d:?}: {frob} vs {l2}");
+            assert!(w.norm_sq() + 1e-18 >= l2);
+        }
+    }
+
     #[test]
     fn static_converges_to_measured_gravity() {
         let (p, c) = setup();
-        let mut f = TiltFilter::new(&c);
+        let mut f = TiltFilter::new(&p, &c);
         let y = Vec3::new(0.5, -1.0, 9.7);
-        f.initialise(&c, &Vec3::new(0.0, 0.0, 9.8));
+        f.initialise(&p, &c, &Vec3::new(0.0, 0.0, 9.8));
         for _ in 0..3000 {
             f.predict(&p, &c, &Vec3::zero(), 0.01, &Mat3::zero());
             f.update(&p, &c, &y, 0.15, false, true);
