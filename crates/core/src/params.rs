@@ -780,24 +780,54 @@ pub fn butterworth(tau_s: f64, dt_s: f64) -> [f64; 3] {
 }
 
 /// `Σ h_k²` of the impulse response of [`butterworth`]: the factor by which the
-/// filter scales the variance of white noise.
+/// filter scales the variance of white noise. Closed form through the discrete Lyapunov
+/// equation of the transposed direct form II, `s' = F s + G x`, `y = s₁ + b0 x`, with
+/// `F = [[−a1, 1], [−a2, 0]]`, `G = [b1 − a1 b0, b2 − a2 b0]`: `Σ h² = b0² + X₁₁` where
+/// `X = F X Fᵀ + G Gᵀ`.
 pub fn butterworth_noise_gain(tau_s: f64, dt_s: f64) -> f64 {
     let [b0, a1, a2] = butterworth(tau_s, dt_s);
-    // impulse response by the difference equation, until it has decayed
-    let (mut s1, mut s2, mut sum) = (0.0, 0.0, 0.0);
-    let n = ((40.0 * tau_s / dt_s) as usize).clamp(16, 4_000_000);
-    for k in 0..n {
-        let x = if k == 0 { 1.0 } else { 0.0 };
-        let y = b0 * x + s1;
-        s1 = 2.0 * b0 * x - a1 * y + s2;
-        s2 = b0 * x - a2 * y;
-        sum += y * y;
+    if tau_s <= 0.0 {
+        return 1.0;
     }
-    sum
+    let (p, q) = (-a1, -a2);
+    let (g1, g2) = (2.0 * b0 - a1 * b0, b0 - a2 * b0);
+    // X₁₂ = (p q X₁₁ + g1 g2)/(1 − q), X₂₂ = q² X₁₁ + g2², substituted into the X₁₁ row
+    let lhs = 1.0 - p * p - q * q - 2.0 * p * p * q / (1.0 - q);
+    let x11 = (g1 * g1 + g2 * g2 + 2.0 * p * g1 * g2 / (1.0 - q)) / lhs;
+    b0 * b0 + x11
 }
 
 #[cfg(test)]
 mod tests {
+    // the closed form equals the sum of the squared impulse response
+    #[test]
+    fn butterworth_noise_gain_is_the_impulse_response_energy() {
+        for (tau, dt) in [
+            (2.0, 0.01),
+            (2.0, 0.0035),
+            (0.5, 0.01),
+            (0.05, 0.01),
+            (10.0, 0.005),
+        ] {
+            let [b0, a1, a2] = super::butterworth(tau, dt);
+            let (mut s1, mut s2, mut sum) = (0.0, 0.0, 0.0);
+            for k in 0..((60.0 * tau / dt) as usize).max(1000) {
+                let x = if k == 0 { 1.0 } else { 0.0 };
+                let y = b0 * x + s1;
+                s1 = 2.0 * b0 * x - a1 * y + s2;
+                s2 = b0 * x - a2 * y;
+                sum += y * y;
+            }
+            let g = super::butterworth_noise_gain(tau, dt);
+            // (the closed form cancels terms near 1 for long time constants: 1e-7 relative)
+            assert!(
+                (g - sum).abs() < 1e-6 * sum,
+                "tau {tau} dt {dt}: {g} vs {sum}"
+            );
+        }
+        assert_eq!(super::butterworth_noise_gain(0.0, 0.01), 1.0);
+    }
+
     use super::*;
     use std::string::ToString;
 
