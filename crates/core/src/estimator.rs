@@ -258,7 +258,7 @@ impl<T: Real> Estimator<T> {
             self.heading.inflate(s * s);
         }
 
-        // The rate over the step: ω_{k−1} held (paper) or the midpoint of ω_{k−1}, ω_k.
+        // The rate over the step: ω_{k−1} held (paper), the midpoint of ω_{k−1} and ω_k, or ω_k.
         let w_step = match p.gyro_interpolation {
             GyroInterpolation::Previous => self.last_gyr,
             GyroInterpolation::Midpoint => (self.last_gyr + gyr).scale(T::HALF),

@@ -163,7 +163,12 @@ impl<T: Real> HeadingFilter<T> {
         bias_var_z: T,
     ) {
         let h = (down.0[1] * down.0[1] + down.0[2] * down.0[2]).sqrt();
-        let n = down.norm();
+        // a normalised state has |x| = 1, so cos θ = h
+        let n = if p.normalize_tilt {
+            T::ONE
+        } else {
+            down.norm()
+        };
         let (sf, cf, ct) = if h > T::ZERO && n > T::ZERO {
             let ih = T::ONE / h;
             (down.0[1] * ih, down.0[2] * ih, h / n)
@@ -209,7 +214,19 @@ impl<T: Real> HeadingFilter<T> {
             s.cov[0][0] = p0[0][0] + q_psi;
         }
         s.cov[0][0] = s.cov[0][0].min(T::PI * T::PI);
-        s.yaw_rad = wrap_pi(s.yaw_rad + dt * rate);
+        // one step moves the heading by far less than 2π: wrap by one turn when it
+        // leaves (−π, π] (the same value wrap_pi gives), wrap_pi otherwise
+        let mut yaw = s.yaw_rad + dt * rate;
+        let two_pi = T::TWO * T::PI;
+        if yaw > T::PI {
+            yaw -= two_pi;
+        } else if yaw <= -T::PI {
+            yaw += two_pi;
+        }
+        if !(yaw > -T::PI && yaw <= T::PI) {
+            yaw = wrap_pi(yaw);
+        }
+        s.yaw_rad = yaw;
     }
 
     /// Correction with a GNSS NED velocity (eq. 47–48, R-22). Inputs checked by the caller.

@@ -86,8 +86,10 @@ impl<T: Real> RestDetector<T> {
         dt: T,
     ) -> Option<RestMeasurement<T>> {
         let s = &mut self.state;
-        let still = (*w_raw - *bias).norm() < c.rest_gyro_threshold
-            && (s.samples == 0 || (*y - s.y_ref).norm() < c.rest_accel_threshold);
+        // |v| < τ as |v|² < τ² (no square root; a NaN is not still either way)
+        let (tg, ta) = (c.rest_gyro_threshold, c.rest_accel_threshold);
+        let still = (*w_raw - *bias).norm_sq() < tg * tg
+            && (s.samples == 0 || (*y - s.y_ref).norm_sq() < ta * ta);
         if !still {
             *s = RestState::default();
             return None;

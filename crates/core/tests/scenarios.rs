@@ -198,10 +198,12 @@ fn ideal_sensor_is_nearly_exact() {
         rmse(&m.all.pitch_deg),
         rmse(&m.all.yaw_deg),
     );
-    // The low-pass and the GNSS-acceleration compensation lag the scenario's
-    // instantaneous acceleration steps (turn entry and exit) by ~0.1–0.2 s: 0.15° of roll
-    // and pitch RMSE remains with a perfect IMU. A frame or sign error gives degrees.
-    assert!(r < 0.3 && p < 0.3 && y < 0.1, "roll {r} pitch {p} yaw {y}");
+    std::println!("ideal S2: roll {r} pitch {p} yaw {y}");
+    // A frame or sign error gives degrees.
+    assert!(
+        r < 0.03 && p < 0.03 && y < 0.1,
+        "roll {r} pitch {p} yaw {y}"
+    );
 }
 
 proptest! {
