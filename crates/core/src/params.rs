@@ -282,10 +282,11 @@ pub struct Params {
     /// rotated into the sensor frame with the current attitude, from the tilt measurement
     /// (extension). Default true (Paper: false). Inert without GNSS.
     pub gnss_accel_compensation: bool,
-    /// In that compensation, take the cross-track (turning) part as `ψ̇ × v` from the
-    /// gyro's heading rate and the last GNSS velocity instead of the velocity difference,
-    /// which lags a turn's onset by a fix interval; the along-track and vertical parts
-    /// stay differenced. Default true (Paper: false).
+    /// In that compensation, use only the turning acceleration `ψ̇ e3 × v`, from the gyro's
+    /// heading rate and the last GNSS velocity turned to the present, instead of the
+    /// difference of consecutive GNSS velocities, which lags a turn's onset and end by a
+    /// fix interval and carries the velocity noise; along-track and vertical accelerations
+    /// are left to the adaptive noise. Default true (Paper: false).
     pub gnss_accel_turn_rate: bool,
     /// Use the 2-state heading filter `[ψ, b_z]` (§6): the GNSS course also estimates
     /// the residual z-gyro bias. Default false, as the specification: with rest detection
@@ -603,7 +604,13 @@ impl Params {
             "tilt_accel_inflation_m2_s4",
             self.tilt_accel_inflation_m2_s4,
         )?;
-        non_negative("accel_lowpass_s", self.accel_lowpass_s)?;
+        check(
+            "accel_lowpass_s",
+            self.accel_lowpass_s,
+            self.accel_lowpass_s == 0.0
+                || (self.accel_lowpass_s.is_finite() && self.accel_lowpass_s >= dt_s),
+            "0 (off) or a finite value >= sample_period_s",
+        )?;
         non_negative("gyro_scale_uncertainty", self.gyro_scale_uncertainty)?;
         non_negative("tilt_bias_horizon_s", self.tilt_bias_horizon_s)?;
         check(
@@ -875,5 +882,37 @@ mod tests {
         };
         let e = p.coefficients::<f64>(0.01).err();
         assert!(e.is_some_and(|e| e.to_string().contains("max_gap_s")));
+        // a low-pass shorter than a sample would put the Butterworth pole past Nyquist
+        for (field, p) in [
+            (
+                "accel_lowpass_s",
+                Params {
+                    accel_lowpass_s: 0.001,
+                    ..Params::default()
+                },
+            ),
+            (
+                "tilt_bias_horizon_s",
+                Params {
+                    tilt_bias_horizon_s: -1.0,
+                    ..Params::default()
+                },
+            ),
+            (
+                "gyro_scale_uncertainty",
+                Params {
+                    gyro_scale_uncertainty: f64::NAN,
+                    ..Params::default()
+                },
+            ),
+        ] {
+            let e = p.coefficients::<f64>(0.01).err();
+            assert_eq!(e.map(|e| e.field), Some(field));
+        }
+        let off = Params {
+            accel_lowpass_s: 0.0,
+            ..Params::default()
+        };
+        assert!(off.coefficients::<f64>(0.01).is_ok());
     }
 }

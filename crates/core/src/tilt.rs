@@ -43,7 +43,7 @@ fn cap<T: Real>(p: &Params, m: Mat3<T>) -> Mat3<T> {
     Mat3(m.0.map(|r| r.map(|v| v.clamp(-c, c))))
 }
 
-/// The tilt covariance `P1`, in one of two exact forms.
+/// The tilt covariance `P1`, kept in one of two forms.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum TiltCovariance<T> {
     /// The full symmetric matrix: first-order propagation (eq. 14, not a rotation),
