@@ -278,8 +278,9 @@ pub struct Params {
     pub yaw_rate_source: YawRateSource,
     /// GNSS de-weighting factor κ during fast yaw (≥ 1). Default 10.
     pub gnss_deweight_factor: f64,
-    /// Subtract the kinematic acceleration differenced from consecutive GNSS velocities,
-    /// rotated into the sensor frame with the current attitude, from the tilt measurement
+    /// Subtract a kinematic acceleration from GNSS (the turn term of
+    /// `gnss_accel_turn_rate`, or the difference of consecutive GNSS velocities), rotated
+    /// into the sensor frame with the current attitude, from the tilt measurement
     /// (extension). Default true (Paper: false). Inert without GNSS.
     pub gnss_accel_compensation: bool,
     /// In that compensation, use only the turning acceleration `ψ̇ e3 × v`, from the gyro's
