@@ -172,50 +172,6 @@ impl EstimateReader {
             false,
         )))
     }
-
-    /// Open a file (plain or gzip) with default options.
-    pub fn open(path: impl AsRef<Path>) -> Result<Self> {
-        Self::open_with(path, &ReadOptions::default())
-    }
-
-    /// Open a file with options.
-    pub fn open_with(path: impl AsRef<Path>, opts: &ReadOptions) -> Result<Self> {
-        let table = Table::open(path.as_ref(), Format::default())?;
-        Self::from_table(table, opts)
-    }
-
-    /// Read from any stream of plain CSV text; `name` is used in messages.
-    pub fn from_reader<R: Read + Send + 'static>(
-        reader: R,
-        name: impl Into<PathBuf>,
-        opts: &ReadOptions,
-    ) -> Result<Self> {
-        let table = Table::new(Box::new(reader), name.into(), false, Format::default())?;
-        Self::from_table(table, opts)
-    }
-
-    /// The time fault of the row returned last.
-    pub fn last_fault(&self) -> TimeFault {
-        self.0.last_fault()
-    }
 }
 
-impl Iterator for EstimateReader {
-    type Item = Result<EstimateRow>;
-    fn next(&mut self) -> Option<Self::Item> {
-        self.0.next_tagged().map(|r| r.map(|(row, _)| row))
-    }
-}
-
-impl TaggedRows for EstimateReader {
-    type Row = EstimateRow;
-    fn next_tagged(&mut self) -> Option<Result<(EstimateRow, TimeFault)>> {
-        self.0.next_tagged()
-    }
-    fn report(&self) -> &ReadReport {
-        self.0.report()
-    }
-    fn into_report(self) -> ReadReport {
-        self.0.into_report()
-    }
-}
+crate::recording::reader_impls!(EstimateReader, EstimateRow);

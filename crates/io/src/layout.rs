@@ -1081,36 +1081,5 @@ pub struct LayoutImuReader(Engine<LayoutImuParser>);
 #[derive(Debug)]
 pub struct LayoutGnssReader(Engine<LayoutGnssParser>);
 
-macro_rules! layout_reader_impls {
-    ($reader:ident, $row:ty) => {
-        impl $reader {
-            /// The time fault of the row returned last.
-            pub fn last_fault(&self) -> TimeFault {
-                self.0.last_fault()
-            }
-        }
-
-        impl Iterator for $reader {
-            type Item = Result<$row>;
-            fn next(&mut self) -> Option<Self::Item> {
-                self.0.next_tagged().map(|r| r.map(|(row, _)| row))
-            }
-        }
-
-        impl TaggedRows for $reader {
-            type Row = $row;
-            fn next_tagged(&mut self) -> Option<Result<($row, TimeFault)>> {
-                self.0.next_tagged()
-            }
-            fn report(&self) -> &ReadReport {
-                self.0.report()
-            }
-            fn into_report(self) -> ReadReport {
-                self.0.into_report()
-            }
-        }
-    };
-}
-
-layout_reader_impls!(LayoutImuReader, ImuRow);
-layout_reader_impls!(LayoutGnssReader, GnssRow);
+crate::recording::engine_reader_impls!(LayoutImuReader, ImuRow);
+crate::recording::engine_reader_impls!(LayoutGnssReader, GnssRow);

@@ -74,31 +74,10 @@ impl<R: TaggedRows> Iterator for WithFaults<R> {
     }
 }
 
-macro_rules! reader_impls {
+/// `last_fault`, `Iterator` and [`TaggedRows`] for a reader wrapping an `Engine`.
+macro_rules! engine_reader_impls {
     ($reader:ident, $row:ty) => {
         impl $reader {
-            /// Open a file (plain, or gzip when the name ends in `.gz` or the content is gzip)
-            /// with default options.
-            pub fn open(path: impl AsRef<Path>) -> Result<Self> {
-                Self::open_with(path, &ReadOptions::default())
-            }
-
-            /// Open a file with options.
-            pub fn open_with(path: impl AsRef<Path>, opts: &ReadOptions) -> Result<Self> {
-                let table = Table::open(path.as_ref(), Format::default())?;
-                Self::from_table(table, opts)
-            }
-
-            /// Read from any stream of plain CSV text; `name` is used in messages.
-            pub fn from_reader<R: Read + Send + 'static>(
-                reader: R,
-                name: impl Into<PathBuf>,
-                opts: &ReadOptions,
-            ) -> Result<Self> {
-                let table = Table::new(Box::new(reader), name.into(), false, Format::default())?;
-                Self::from_table(table, opts)
-            }
-
             /// The time fault of the row returned last.
             pub fn last_fault(&self) -> TimeFault {
                 self.0.last_fault()
@@ -126,6 +105,40 @@ macro_rules! reader_impls {
         }
     };
 }
+pub(crate) use engine_reader_impls;
+
+/// [`engine_reader_impls`] plus `open`, `open_with` and `from_reader` for a reader with a
+/// `from_table(Table, &ReadOptions)` constructor.
+macro_rules! reader_impls {
+    ($reader:ident, $row:ty) => {
+        impl $reader {
+            /// Open a file (plain, or gzip when the name ends in `.gz` or the content is gzip)
+            /// with default options.
+            pub fn open(path: impl AsRef<Path>) -> Result<Self> {
+                Self::open_with(path, &ReadOptions::default())
+            }
+
+            /// Open a file with options.
+            pub fn open_with(path: impl AsRef<Path>, opts: &ReadOptions) -> Result<Self> {
+                let table = Table::open(path.as_ref(), Format::default())?;
+                Self::from_table(table, opts)
+            }
+
+            /// Read from any stream of plain CSV text; `name` is used in messages.
+            pub fn from_reader<R: Read + Send + 'static>(
+                reader: R,
+                name: impl Into<PathBuf>,
+                opts: &ReadOptions,
+            ) -> Result<Self> {
+                let table = Table::new(Box::new(reader), name.into(), false, Format::default())?;
+                Self::from_table(table, opts)
+            }
+        }
+
+        $crate::recording::engine_reader_impls!($reader, $row);
+    };
+}
+pub(crate) use reader_impls;
 
 // ---------------------------------------------------------------------------------------------
 // imu.csv
