@@ -3,10 +3,10 @@
 #![no_std]
 #![no_main]
 
-use cortex_m_rt::entry;
-use cortex_m_semihosting::debug;
+#[path = "../probe/mod.rs"]
+mod probe;
 
-#[entry]
+#[cortex_m_rt::entry]
 fn main() -> ! {
     // The same input/output traffic as the estimator probes, minus the estimator.
     let mut acc = 0.0f64;
@@ -14,12 +14,5 @@ fn main() -> ! {
         acc += core::hint::black_box(f64::from(k));
     }
     core::hint::black_box(acc);
-    debug::exit(debug::EXIT_SUCCESS);
-    cortex_m::asm::udf()
-}
-
-#[panic_handler]
-fn panic(_: &core::panic::PanicInfo) -> ! {
-    debug::exit(debug::EXIT_FAILURE);
-    cortex_m::asm::udf()
+    probe::exit(cortex_m_semihosting::debug::EXIT_SUCCESS)
 }

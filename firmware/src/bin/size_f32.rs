@@ -1,42 +1,13 @@
-//! Flash probe: everything a program needs to run the `f32` estimator
-//! (construction with parameter validation, IMU and GNSS updates, the
-//! getters), fed from `black_box` so nothing is optimised away. Its
-//! `.text + .rodata` minus `size-base`'s is the estimator's flash cost.
+//! Flash probe: everything a program needs to run the `f32` estimator (see
+//! `probe`). Its `.text + .rodata` minus `size-base`'s is the estimator's
+//! flash cost.
 #![no_std]
 #![no_main]
 
-use cascade_ahrs::{Estimator, Params};
-use core::hint::black_box;
-use cortex_m_rt::entry;
-use cortex_m_semihosting::debug;
+#[path = "../probe/mod.rs"]
+mod probe;
 
-#[entry]
+#[cortex_m_rt::entry]
 fn main() -> ! {
-    let dt = black_box(0.005f64);
-    let Ok(mut est) = Estimator::<f32>::new(Params::default(), dt) else {
-        debug::exit(debug::EXIT_FAILURE);
-        cortex_m::asm::udf()
-    };
-    for k in 0..black_box(4u32) {
-        let t = f64::from(k) * dt;
-        let g: [f32; 3] = black_box([0.0; 3]);
-        let a: [f32; 3] = black_box([0.0, 0.0, -9.81]);
-        black_box(est.update_imu(t, g, a));
-        let v: [f32; 3] = black_box([1.0, 2.0, 0.0]);
-        black_box(est.update_gnss(t, v));
-        black_box((
-            est.roll_rad(),
-            est.pitch_rad(),
-            est.yaw_rad(),
-            est.gyro_bias_rad_s(),
-        ));
-    }
-    debug::exit(debug::EXIT_SUCCESS);
-    cortex_m::asm::udf()
-}
-
-#[panic_handler]
-fn panic(_: &core::panic::PanicInfo) -> ! {
-    debug::exit(debug::EXIT_FAILURE);
-    cortex_m::asm::udf()
+    probe::exercise::<f32>()
 }
