@@ -18,7 +18,7 @@ use serde::Deserialize;
 use crate::error::{IoError, Result};
 use crate::recording::TaggedRows;
 use crate::rows::{GnssRow, ImuRow};
-use crate::table::{any_non_finite, find_col, Engine, Format, Parsed, RowParser, Table};
+use crate::table::{find_col, Engine, Format, Parsed, RowParser, Table};
 use crate::time::{ReadOptions, ReadReport, TimeFault};
 
 /// Standard gravity \[m/s²\], the default value of one `g`.
@@ -1015,20 +1015,12 @@ impl RowParser for LayoutImuParser {
         };
         let gyr_rad_s = self.mount.apply(g);
         let acc_m_s2 = self.mount.apply(a);
-        let non_finite = !t_s.is_finite()
-            || any_non_finite(&gyr_rad_s)
-            || any_non_finite(&acc_m_s2)
-            || mag.is_some_and(|m| any_non_finite(&m));
-        Ok(Some(Parsed {
-            row: ImuRow {
-                t_s,
-                gyr_rad_s,
-                acc_m_s2,
-                mag,
-            },
+        Ok(Some(Parsed::imu(ImuRow {
             t_s,
-            non_finite,
-        }))
+            gyr_rad_s,
+            acc_m_s2,
+            mag,
+        })))
     }
 }
 
@@ -1058,18 +1050,13 @@ impl RowParser for LayoutGnssParser {
         };
         let t_s = tb.f64_at(self.t)? * self.time_scale + self.time_offset_s;
         let vel_ned_m_s = if self.enu { [v[1], v[0], -v[2]] } else { v };
-        let non_finite = !t_s.is_finite() || any_non_finite(&vel_ned_m_s);
-        Ok(Some(Parsed {
-            row: GnssRow {
-                t_s,
-                vel_ned_m_s,
-                lat_deg: None,
-                lon_deg: None,
-                alt_m: None,
-            },
+        Ok(Some(Parsed::gnss(GnssRow {
             t_s,
-            non_finite,
-        }))
+            vel_ned_m_s,
+            lat_deg: None,
+            lon_deg: None,
+            alt_m: None,
+        })))
     }
 }
 

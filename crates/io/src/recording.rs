@@ -170,20 +170,12 @@ impl RowParser for ImuCols {
             },
             None => None,
         };
-        let non_finite = !t_s.is_finite()
-            || any_non_finite(&gyr_rad_s)
-            || any_non_finite(&acc_m_s2)
-            || mag.is_some_and(|m| any_non_finite(&m));
-        Ok(Some(Parsed {
-            row: ImuRow {
-                t_s,
-                gyr_rad_s,
-                acc_m_s2,
-                mag,
-            },
+        Ok(Some(Parsed::imu(ImuRow {
             t_s,
-            non_finite,
-        }))
+            gyr_rad_s,
+            acc_m_s2,
+            mag,
+        })))
     }
 }
 
@@ -246,22 +238,13 @@ impl RowParser for GnssCols {
         let lat_deg = opt(self.lat)?;
         let lon_deg = opt(self.lon)?;
         let alt_m = opt(self.alt)?;
-        let non_finite = !t_s.is_finite()
-            || any_non_finite(&vel_ned_m_s)
-            || [lat_deg, lon_deg, alt_m]
-                .iter()
-                .any(|v| v.is_some_and(|x| !x.is_finite()));
-        Ok(Some(Parsed {
-            row: GnssRow {
-                t_s,
-                vel_ned_m_s,
-                lat_deg,
-                lon_deg,
-                alt_m,
-            },
+        Ok(Some(Parsed::gnss(GnssRow {
             t_s,
-            non_finite,
-        }))
+            vel_ned_m_s,
+            lat_deg,
+            lon_deg,
+            alt_m,
+        })))
     }
 }
 

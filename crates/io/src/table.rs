@@ -1167,6 +1167,37 @@ pub(crate) struct Parsed<R> {
     pub non_finite: bool,
 }
 
+impl Parsed<crate::rows::ImuRow> {
+    /// An IMU row, non-finite when its time or any value is.
+    pub(crate) fn imu(row: crate::rows::ImuRow) -> Self {
+        let non_finite = !row.t_s.is_finite()
+            || any_non_finite(&row.gyr_rad_s)
+            || any_non_finite(&row.acc_m_s2)
+            || row.mag.is_some_and(|m| any_non_finite(&m));
+        Parsed {
+            t_s: row.t_s,
+            non_finite,
+            row,
+        }
+    }
+}
+
+impl Parsed<crate::rows::GnssRow> {
+    /// A GNSS row, non-finite when its time, velocity or any position value given is.
+    pub(crate) fn gnss(row: crate::rows::GnssRow) -> Self {
+        let non_finite = !row.t_s.is_finite()
+            || any_non_finite(&row.vel_ned_m_s)
+            || [row.lat_deg, row.lon_deg, row.alt_m]
+                .iter()
+                .any(|v| v.is_some_and(|x| !x.is_finite()));
+        Parsed {
+            t_s: row.t_s,
+            non_finite,
+            row,
+        }
+    }
+}
+
 /// Turns the current record of a table into a row.
 pub(crate) trait RowParser {
     type Row;
