@@ -1,18 +1,7 @@
+mod common;
 use cascade_ahrs_eval::geometry::{angle_between, down_in_sensor_from_roll_pitch};
 use cascade_ahrs_eval::{recording_metrics, wrap_pi, EstSample, RecordingOptions, Stats, TruthRef};
 use proptest::prelude::*;
-
-fn quat(roll: f64, pitch: f64, yaw: f64) -> [f64; 4] {
-    let (sr, cr) = (roll / 2.0).sin_cos();
-    let (sp, cp) = (pitch / 2.0).sin_cos();
-    let (sy, cy) = (yaw / 2.0).sin_cos();
-    [
-        cr * cp * cy + sr * sp * sy,
-        sr * cp * cy - cr * sp * sy,
-        cr * sp * cy + sr * cp * sy,
-        cr * cp * sy - sr * sp * cy,
-    ]
-}
 
 proptest! {
     #[test]
@@ -44,7 +33,7 @@ proptest! {
         er in -3.2f64..3.2, ep in -1.6f64..1.6,
         g in prop::option::of(prop::array::uniform3(-1.0f64..1.0)),
     ) {
-        let truth = [TruthRef::from_quat(0.0, quat(r, p, y))];
+        let truth = [TruthRef::from_quat(0.0, common::quat_from_euler(r, p, y))];
         let mut e = EstSample::new(0.0, er, ep, f64::NAN);
         e.grav_sensor = g.filter(|v| v.iter().map(|c| c * c).sum::<f64>() > 1e-6);
         let m = recording_metrics(&[e], &truth, &RecordingOptions::default());
