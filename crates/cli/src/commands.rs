@@ -314,12 +314,14 @@ pub struct Evaluated {
     pub out: Vec<EstOut>,
     pub samples: Vec<EstSample>,
     pub metrics: RecordingMetrics,
-    pub series: RecordingSeries,
+    /// The per-row error series, with `keep_outputs` only.
+    pub series: Option<RecordingSeries>,
 }
 
 /// Evaluate one recording (estimate given or computed). `keep_outputs`: also keep every
-/// estimator output (sigmas, internals) in [`Evaluated::out`], for plots; without it
-/// only the evaluation form is built and `out` is empty.
+/// estimator output (sigmas, internals) in [`Evaluated::out`] and the error series, for
+/// plots; without it only the evaluation form and the metrics are built and `out` is
+/// empty (unless an estimate file was read).
 pub fn eval_one(
     src: &Source,
     est_file: Option<&Path>,
@@ -340,7 +342,7 @@ pub fn eval_one(
         }
         None => (Vec::new(), logs::estimate_samples(&loaded, params)?),
     };
-    let (metrics, series) = logs::score(&loaded, &samples)?;
+    let (metrics, series) = logs::score(&loaded, &samples, keep_outputs)?;
     Ok(Evaluated {
         loaded,
         out,
@@ -379,13 +381,13 @@ pub fn eval(opts: &EvalOptions, params: Params) -> Result<()> {
             print_reports(&loaded.reports);
         }
         let rec = eval_record(&loaded.name, &metrics, &samples);
-        if let Some(pdir) = &opts.plot {
+        if let (Some(pdir), Some(series)) = (&opts.plot, &series) {
             let d = if dirs.len() > 1 {
                 pdir.join(&loaded.name)
             } else {
                 pdir.clone()
             };
-            write_eval_plots(&d, &loaded, &out, &series)
+            write_eval_plots(&d, &loaded, &out, series)
                 .with_context(|| format!("writing plots for {}", loaded.name))?;
         }
         records.push(rec);

@@ -25,8 +25,8 @@ use cascade_ahrs::{Flags, Mode};
 use cascade_ahrs_baselines::{all_filters, AttitudeFilter, Cascade, FilterOptions, Sample};
 use cascade_ahrs_eval::plot::{plot_angles, Series};
 use cascade_ahrs_eval::{
-    paper_metrics, recording_evaluation, EstSample, PaperMetrics, RecordingOptions,
-    RecordingSeries, Stats, Table, TruthRef,
+    paper_metrics, recording_evaluation, recording_metrics, EstSample, PaperMetrics,
+    RecordingOptions, RecordingSeries, Stats, Table, TruthRef,
 };
 use cascade_ahrs_io::{Recording, TaggedRows};
 use cascade_ahrs_sim::{try_simulate, Profile, Scenario, SimConfig, SimRun};
@@ -419,8 +419,12 @@ fn sim_record(
     }
 }
 
-/// Score one filter's outputs on an input.
-fn score(input: &Input, out: &[FilterOut]) -> Result<(EvalRecord, Option<f64>, RecordingSeries)> {
+/// Score one filter's outputs on an input; with `keep_series`, also its error series.
+fn score(
+    input: &Input,
+    out: &[FilterOut],
+    keep_series: bool,
+) -> Result<(EvalRecord, Option<f64>, Option<RecordingSeries>)> {
     match &input.truth {
         Truth::Sim(truth) => {
             let est = sim_est_samples(out);
@@ -431,14 +435,18 @@ fn score(input: &Input, out: &[FilterOut]) -> Result<(EvalRecord, Option<f64>, R
                 heading_absolute: true,
                 ..RecordingOptions::default()
             };
-            let (rm, series) = recording_evaluation(&est, truth, &opts)
-                .with_context(|| format!("scoring against the truth of {}", input.name))?;
+            let (rm, series) = if keep_series {
+                recording_evaluation(&est, truth, &opts).map(|(m, s)| (m, Some(s)))
+            } else {
+                recording_metrics(&est, truth, &opts).map(|m| (m, None))
+            }
+            .with_context(|| format!("scoring against the truth of {}", input.name))?;
             let straight = st(&pm.straight.yaw_deg, |s| s.rmse);
             Ok((sim_record(&input.name, &pm, &rm), straight, series))
         }
         Truth::Recording(loaded) => {
             let est = recording_est_samples(out);
-            let (m, series) = logs::score(loaded, &est)?;
+            let (m, series) = logs::score(loaded, &est, keep_series)?;
             Ok((commands::eval_record(&input.name, &m, &est), None, series))
         }
     }
@@ -480,9 +488,9 @@ fn compare_input(input: &Input, keep_curves: bool) -> Result<(InputRecord, Vec<C
         bar.set_message(format!("{}: {}", input.name, f.name()));
         let (out, ns) = f.feed(&input.samples, &input.gnss);
         let (metrics, straight, series) =
-            score(input, &out).with_context(|| format!("scoring {}", f.name()))?;
-        if keep_curves {
-            all_curves.push(curves(f.name(), &series, &metrics));
+            score(input, &out, keep_curves).with_context(|| format!("scoring {}", f.name()))?;
+        if let Some(series) = &series {
+            all_curves.push(curves(f.name(), series, &metrics));
         }
         records.push((
             f.name().to_string(),

@@ -359,8 +359,13 @@ pub fn truth_refs(rows: &[TruthRow], mount: &Mount) -> Vec<TruthRef> {
         .collect()
 }
 
-/// Score an estimate against a loaded source's truth.
-pub fn score(l: &Loaded, est: &[EstSample]) -> Result<(RecordingMetrics, RecordingSeries)> {
+/// Score an estimate against a loaded source's truth; with `keep_series`, also the per-row
+/// error series (for plots).
+pub fn score(
+    l: &Loaded,
+    est: &[EstSample],
+    keep_series: bool,
+) -> Result<(RecordingMetrics, Option<RecordingSeries>)> {
     let Some(truth) = &l.truth else {
         bail!("{}: no truth.csv to score against", l.name);
     };
@@ -369,8 +374,13 @@ pub fn score(l: &Loaded, est: &[EstSample]) -> Result<(RecordingMetrics, Recordi
         heading_absolute: est.iter().any(|e| e.gnss_used),
         ..RecordingOptions::default()
     };
-    cascade_ahrs_eval::recording_evaluation(est, &truth_refs(truth, &l.mount), &opts)
-        .with_context(|| format!("scoring {}", l.name))
+    let truth = truth_refs(truth, &l.mount);
+    let scored = if keep_series {
+        cascade_ahrs_eval::recording_evaluation(est, &truth, &opts).map(|(m, s)| (m, Some(s)))
+    } else {
+        cascade_ahrs_eval::recording_metrics(est, &truth, &opts).map(|m| (m, None))
+    };
+    scored.with_context(|| format!("scoring {}", l.name))
 }
 
 #[cfg(test)]

@@ -307,19 +307,26 @@ fn match_estimate_from(
 
 struct Evaluation {
     metrics: RecordingMetrics,
-    series: RecordingSeries,
+    series: Option<RecordingSeries>,
 }
 
+/// The metrics and, with `keep_series`, the per-row error series (for plots). Statistics
+/// are accumulated row by row; only the heading needs a second pass (offset, unwrapping).
 fn evaluate(
     est: &[EstSample],
     truth: &[TruthRef],
     opts: &RecordingOptions,
+    keep_series: bool,
 ) -> Result<Evaluation, EvalError> {
     validate(est, truth, opts)?;
     let n = truth.len();
-    let nan = || vec![f64::NAN; n];
+    let nan = || vec![f64::NAN; if keep_series { n } else { 0 }];
     let mut s = RecordingSeries {
-        t_s: truth.iter().map(|r| r.t_s).collect(),
+        t_s: if keep_series {
+            truth.iter().map(|r| r.t_s).collect()
+        } else {
+            Vec::new()
+        },
         scored: vec![false; n],
         inclination_deg: nan(),
         roll_deg: nan(),
@@ -332,8 +339,12 @@ fn evaluate(
     let (mut n_invalid, mut n_unmatched, mut n_not_moving) = (0usize, 0usize, 0usize);
     // Raw heading error (rad) per row, where available (valid + matched + yaw estimate).
     let mut raw_heading = vec![f64::NAN; n];
-    // Whether both the estimate and the truth have a bias at the row.
-    let mut has_bias = vec![false; n];
+    let mut incl = StatsAccumulator::new();
+    let mut roll = StatsAccumulator::new();
+    let mut pitch = StatsAccumulator::new();
+    let mut bias = [StatsAccumulator::new(); 3];
+    let mut bias_norm = StatsAccumulator::new();
+    let mut bias_rows: Vec<(f64, f64)> = Vec::new();
 
     let mut cursor = 0usize;
     for (i, r) in truth.iter().enumerate() {
@@ -352,11 +363,27 @@ fn evaluate(
             n_not_moving += 1;
         }
         s.scored[i] = moving_ok;
-        s.inclination_deg[i] = angle_between(e.down_in_sensor(), d_true).to_degrees();
+        let inc = angle_between(e.down_in_sensor(), d_true).to_degrees();
+        if moving_ok {
+            incl.push(inc);
+        }
+        if keep_series {
+            s.inclination_deg[i] = inc;
+        }
         if opts.frd_like {
-            let [roll, pitch] = roll_pitch_from_matrix(&m);
-            s.roll_deg[i] = angle_diff(e.roll_rad, roll).to_degrees();
-            s.pitch_deg[i] = angle_diff(e.pitch_rad, pitch).to_degrees();
+            let [roll_t, pitch_t] = roll_pitch_from_matrix(&m);
+            let (er, ep) = (
+                angle_diff(e.roll_rad, roll_t).to_degrees(),
+                angle_diff(e.pitch_rad, pitch_t).to_degrees(),
+            );
+            if moving_ok {
+                roll.push(er);
+                pitch.push(ep);
+            }
+            if keep_series {
+                s.roll_deg[i] = er;
+                s.pitch_deg[i] = ep;
+            }
         }
         if !e.yaw_rad.is_nan() {
             raw_heading[i] = angle_diff(e.yaw_rad, yaw_from_matrix(&m));
@@ -367,11 +394,20 @@ fn evaluate(
                 (be[1] - bt[1]).to_degrees(),
                 (be[2] - bt[2]).to_degrees(),
             ];
-            for (col, e_k) in s.bias_deg_s.iter_mut().zip(err) {
-                col[i] = e_k;
+            let norm = norm3(err);
+            if moving_ok {
+                for (acc, e_k) in bias.iter_mut().zip(err) {
+                    acc.push(e_k);
+                }
+                bias_norm.push(norm);
+                bias_rows.push((r.t_s, norm));
             }
-            s.bias_norm_deg_s[i] = norm3(err);
-            has_bias[i] = true;
+            if keep_series {
+                for (col, e_k) in s.bias_deg_s.iter_mut().zip(err) {
+                    col[i] = e_k;
+                }
+                s.bias_norm_deg_s[i] = norm;
+            }
         }
     }
 
@@ -395,41 +431,20 @@ fn evaluate(
         })
     };
     let offset = heading_offset.unwrap_or(0.0);
-    let mut unwrapped: Vec<f64> = raw_heading.iter().map(|h| wrap_pi(h - offset)).collect();
-    for (i, h) in unwrapped.iter().enumerate() {
-        s.heading_deg[i] = h.to_degrees();
-    }
+    let wrapped: Vec<f64> = raw_heading.iter().map(|h| wrap_pi(h - offset)).collect();
+    let mut unwrapped = wrapped.clone();
     unwrap_in_place(&mut unwrapped);
-    for (i, h) in unwrapped.iter().enumerate() {
-        s.heading_unwrapped_deg[i] = h.to_degrees();
-    }
-
-    // Statistics over scored rows.
-    let mut incl = StatsAccumulator::new();
-    let mut roll = StatsAccumulator::new();
-    let mut pitch = StatsAccumulator::new();
     let mut heading = StatsAccumulator::new();
-    let mut bias = [StatsAccumulator::new(); 3];
-    let mut bias_norm = StatsAccumulator::new();
     let (mut fit_t, mut fit_h) = (Vec::new(), Vec::new());
-    let mut bias_rows: Vec<(f64, f64)> = Vec::new();
-    for i in (0..n).filter(|&i| s.scored[i]) {
-        incl.push(s.inclination_deg[i]);
-        if opts.frd_like {
-            roll.push(s.roll_deg[i]);
-            pitch.push(s.pitch_deg[i]);
-        }
-        if raw_heading[i].is_finite() {
-            heading.push(s.heading_deg[i]);
-            fit_t.push(s.t_s[i] / 60.0);
-            fit_h.push(s.heading_unwrapped_deg[i]);
-        }
-        if has_bias[i] {
-            for (k, acc) in bias.iter_mut().enumerate() {
-                acc.push(s.bias_deg_s[k][i]);
-            }
-            bias_norm.push(s.bias_norm_deg_s[i]);
-            bias_rows.push((s.t_s[i], s.bias_norm_deg_s[i]));
+    for i in (0..n).filter(|&i| s.scored[i] && raw_heading[i].is_finite()) {
+        heading.push(wrapped[i].to_degrees());
+        fit_t.push(truth[i].t_s / 60.0);
+        fit_h.push(unwrapped[i].to_degrees());
+    }
+    if keep_series {
+        for i in 0..n {
+            s.heading_deg[i] = wrapped[i].to_degrees();
+            s.heading_unwrapped_deg[i] = unwrapped[i].to_degrees();
         }
     }
     let n_scored = s.scored.iter().filter(|&&b| b).count();
@@ -456,7 +471,10 @@ fn evaluate(
         bias_threshold_deg_s: opts.bias_threshold_deg_s,
         bias_convergence_t_s,
     };
-    Ok(Evaluation { metrics, series: s })
+    Ok(Evaluation {
+        metrics,
+        series: keep_series.then_some(s),
+    })
 }
 
 /// First time from which `norm < threshold` holds for every later row; rows are
@@ -484,7 +502,7 @@ pub fn recording_metrics(
     truth: &[TruthRef],
     opts: &RecordingOptions,
 ) -> Result<RecordingMetrics, EvalError> {
-    evaluate(est, truth, opts).map(|e| e.metrics)
+    evaluate(est, truth, opts, false).map(|e| e.metrics)
 }
 
 /// Metrics together with the per-row error series (for plots); same rules as
@@ -497,5 +515,6 @@ pub fn recording_evaluation(
     truth: &[TruthRef],
     opts: &RecordingOptions,
 ) -> Result<(RecordingMetrics, RecordingSeries), EvalError> {
-    evaluate(est, truth, opts).map(|e| (e.metrics, e.series))
+    let e = evaluate(est, truth, opts, true)?;
+    Ok((e.metrics, e.series.unwrap_or_default()))
 }
