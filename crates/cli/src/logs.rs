@@ -150,8 +150,13 @@ pub fn load(src: &Source) -> Result<Loaded> {
             )
         }
     };
-    let (rows, imu_rep) = cascade_ahrs_io::ImuReader::open(&imu_path)?.read_all()?;
-    let imu: Vec<ImuIn> = rows.iter().map(|r| imu_in(r, &mount)).collect();
+    // rows go straight into the replay form (no second vector of the file's rows)
+    let mut reader = cascade_ahrs_io::ImuReader::open(&imu_path)?;
+    let mut imu: Vec<ImuIn> = Vec::new();
+    while let Some(r) = reader.next_tagged() {
+        imu.push(imu_in(&r?.0, &mount));
+    }
+    let imu_rep = reader.into_report();
     let mut reports = vec![imu_rep];
     let gnss = match &gnss_path {
         Some(p) => {
