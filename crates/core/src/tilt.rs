@@ -169,7 +169,7 @@ pub struct TiltState<T> {
     pub accel_lowpass_m_s2: Vec3<T>,
     /// The low-pass holds a value (false after initialisation or a gap).
     pub accel_lowpass_valid: bool,
-    /// Blend factor `β = Δt/(τ + Δt)` of the last step.
+    /// Blend factor `β = Δt/(τ + Δt)` of the last step (first-order low-pass).
     pub accel_lowpass_beta: T,
     /// Butterworth filter memory (transposed direct form II), in the current sensor
     /// frame, m/s².
@@ -295,9 +295,14 @@ impl<T: Real> TiltFilter<T> {
         if c.accel_lowpass_s > T::ZERO {
             // carry the low-passed reading into the new sensor frame like any NED-fixed vector
             s.accel_lowpass_m_s2 = a.mul_vec(&s.accel_lowpass_m_s2);
-            s.accel_lowpass_beta = dt / (c.accel_lowpass_s + dt);
-            if p.accel_lowpass_filter == AccelLowpass::Butterworth {
-                s.accel_lowpass_memory_m_s2 = s.accel_lowpass_memory_m_s2.map(|m| a.mul_vec(&m));
+            match p.accel_lowpass_filter {
+                AccelLowpass::Butterworth => {
+                    s.accel_lowpass_memory_m_s2 =
+                        s.accel_lowpass_memory_m_s2.map(|m| a.mul_vec(&m));
+                }
+                AccelLowpass::FirstOrder => {
+                    s.accel_lowpass_beta = dt / (c.accel_lowpass_s + dt);
+                }
             }
         }
         let floor = T::from_f64(COV_FLOOR);
