@@ -450,13 +450,13 @@ pub fn run<T: Real>(data: &[u8]) -> Result<Option<Summary>, String> {
             }
             // Input limits (of the input, not of the parameters, which are drawn over
             // their whole range): the rates the estimator cannot take apart from them.
-            if params.tilt_propagation == TiltPropagation::FirstOrder {
-                // Known limit, not fuzzed: the first-order A = I − Δt[ω×] (Paper) grows
-                // P1 by (1 + (|ω|Δt)²) per step; without accelerometer updates it
-                // overflows to ∞ (→ NaN) when |ω|Δt ≫ 1.
-                // Without normalisation (Paper) the down vector itself grows by the same
-                // factor a step: keep |ω|Δt ≤ 0.09 there.
-                let w = if params.normalize_tilt { 0.5 } else { 0.05 } / dt;
+            if params.tilt_propagation == TiltPropagation::FirstOrder && !params.normalize_tilt {
+                // Known limit, not fuzzed: without normalisation (Paper) the first-order
+                // A = I − Δt[ω×] grows the down vector by up to √(1 + (|ω|Δt)²) a step
+                // (and P1 by its square), which eq. 14 as printed does not undo: keep
+                // |ω|Δt ≤ 0.09 there. (Normalised, the covariance and the carried vectors
+                // are divided by that stretch: any rate.)
+                let w = 0.05 / dt;
                 for v in &mut gyr {
                     *v = v.clamp(-w, w);
                 }

@@ -25,6 +25,11 @@ const GAP_YAW_RATE_SIGMA_RAD_S: f64 = 0.5;
 const GNSS_REST_MAX_SPEED_M_S: f64 = 0.5;
 /// Margin for the GNSS latency when comparing fix times with a rest's span, s.
 const GNSS_MOTION_MAX_AGE_S: f64 = 1.0;
+/// GNSS velocities faster than this are corrupt, m/s: beyond Earth's escape velocity
+/// (11.2 km/s), and receivers stop reporting at 515 m/s (the COCOM export limit). In f32
+/// the square of a 1e15 m/s velocity is still finite, and its differences would swamp
+/// gravity in the acceleration compensation.
+const GNSS_MAX_SPEED_M_S: f64 = 2.0e4;
 
 /// The turning part of the NED kinematic acceleration, `ψ̇ e3 × v = ψ̇ [−v_e, v_n, 0]`,
 /// from the heading rate `ψ̇` (rad/s) and the GNSS velocity `v` (m/s) of a fix `age`
@@ -556,10 +561,12 @@ impl<T: Real> Estimator<T> {
         speed_acc_m_s: T,
     ) -> GnssOutcome {
         let v = Vec3(vel_ned_m_s);
-        // A speed whose square overflows is as invalid as a non-finite one: it would turn
-        // the course noise and the velocity differences into 0·∞ = NaN.
-        let h2 = v.0[0] * v.0[0] + v.0[1] * v.0[1];
-        let out = if !t_s.is_finite() || !h2.is_finite() {
+        // A speed whose square overflows is as invalid as a non-finite one (it would turn
+        // the course noise and the velocity differences into 0·∞ = NaN), and so is one
+        // no vehicle reaches.
+        let max_speed = T::from_f64(GNSS_MAX_SPEED_M_S);
+        let valid = t_s.is_finite() && v.norm_sq() <= max_speed * max_speed;
+        let out = if !valid {
             GnssOutcome::Rejected(GnssReject::InvalidInput)
         } else if !self.initialised {
             GnssOutcome::Rejected(GnssReject::NotInitialised)
@@ -588,7 +595,7 @@ impl<T: Real> Estimator<T> {
         };
         // a fix newer than the last valid one (the mean windows' halves end at fixes)
         let in_order = self.gnss_prev.map_or(true, |(tp, _)| t_s > tp);
-        if t_s.is_finite() && v.norm_sq().is_finite() {
+        if valid {
             let still = T::from_f64(GNSS_REST_MAX_SPEED_M_S);
             if v.norm_sq() > still * still {
                 self.last_gnss_motion_t_s = t_s;
@@ -615,7 +622,7 @@ impl<T: Real> Estimator<T> {
             self.gnss_prev = Some((t_s, v));
         }
         let mut flags = self.flags;
-        if self.initialised && in_order && t_s.is_finite() && v.norm_sq().is_finite() {
+        if self.initialised && in_order && valid {
             // filter 2's GNSS mean windows (gyro_bias.rs)
             let ctx = FixContext {
                 down: self.tilt.down(),

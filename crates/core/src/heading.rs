@@ -42,7 +42,7 @@ pub enum GnssReject {
         /// The horizontal speed of the fix, m/s.
         speed_m_s: f64,
     },
-    /// NaN or infinite velocity or time.
+    /// NaN or infinite velocity or time, or a speed no vehicle reaches (over 20 km/s).
     InvalidInput,
     /// No IMU sample has initialised the estimator yet.
     NotInitialised,

@@ -370,13 +370,24 @@ impl<T: Real> TiltFilter<T> {
             TiltPropagation::Exact if p.normalize_tilt => a.mul_vec(&x),
             _ => guard(p, a.mul_vec(&x)),
         };
+        // Carries NED-fixed vectors into the new sensor frame. I − Δt[ω̂×] is no rotation:
+        // it stretches by up to √(1 + θ²) a step, θ = |ω̂|Δt, which a fast spin compounds
+        // to overflow; divided by that it stretches nothing (a change of order θ²).
+        let carry = match p.tilt_propagation {
+            TiltPropagation::FirstOrder
+                if c.accel_lowpass_s > T::ZERO || c.accel_vibration_s > T::ZERO =>
+            {
+                a.scale(T::ONE / (T::ONE + w_hat.norm_sq() * dt * dt).sqrt())
+            }
+            _ => a,
+        };
         if c.accel_lowpass_s > T::ZERO {
             // carry the low-passed reading into the new sensor frame like any NED-fixed vector
-            s.accel_lowpass_m_s2 = a.mul_vec(&s.accel_lowpass_m_s2);
+            s.accel_lowpass_m_s2 = carry.mul_vec(&s.accel_lowpass_m_s2);
             match p.accel_lowpass_filter {
                 AccelLowpass::Butterworth => {
                     s.accel_lowpass_memory_m_s2 =
-                        s.accel_lowpass_memory_m_s2.map(|m| a.mul_vec(&m));
+                        s.accel_lowpass_memory_m_s2.map(|m| carry.mul_vec(&m));
                 }
                 AccelLowpass::FirstOrder => {
                     s.accel_lowpass_beta = dt / (c.accel_lowpass_s + dt);
@@ -384,8 +395,9 @@ impl<T: Real> TiltFilter<T> {
             }
         }
         if c.accel_vibration_s > T::ZERO {
-            s.accel_vibration_m_s2 = a.mul_vec(&s.accel_vibration_m_s2);
-            s.accel_vibration_memory_m_s2 = s.accel_vibration_memory_m_s2.map(|m| a.mul_vec(&m));
+            s.accel_vibration_m_s2 = carry.mul_vec(&s.accel_vibration_m_s2);
+            s.accel_vibration_memory_m_s2 =
+                s.accel_vibration_memory_m_s2.map(|m| carry.mul_vec(&m));
         }
         let floor = T::from_f64(COV_FLOOR);
         s.cov = match s.cov {
@@ -418,7 +430,16 @@ impl<T: Real> TiltFilter<T> {
                     // + Δt² x̃ P_b x̃ᵀ
                     q = q + x.skew().congruence(&bias_cov.scale(dt * dt));
                 }
-                TiltCovariance::Full(cap(p, a.congruence(&m) + q).floor_diag(floor))
+                let mut pa = a.congruence(&m);
+                if p.normalize_tilt && p.tilt_propagation == TiltPropagation::FirstOrder {
+                    // I − Δt[ω̂×] stretches the plane ⊥ ω̂ by √(1 + θ²), θ = |ω̂|Δt, where a
+                    // rotation keeps it: divided by 1 + θ² (a change of order θ², as the
+                    // step's own error) P cannot grow by the rotation alone, whichever
+                    // its rate. Without normalisation eq. 14 is kept as printed.
+                    let th2 = w_hat.norm_sq() * dt * dt;
+                    pa = pa.scale(T::ONE / (T::ONE + th2));
+                }
+                TiltCovariance::Full(cap(p, pa + q).floor_diag(floor))
             }
         };
     }
