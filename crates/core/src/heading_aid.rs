@@ -256,7 +256,7 @@ impl<T: Real> HeadingAid<T> {
         let s = &mut self.state;
         let fl = level_horizontal(down, f);
         let chi = wrap_pi(s.now.chi_rad + yaw_rate * dt);
-        let (sc, cc) = (chi.sin(), chi.cos());
+        let (sc, cc) = chi.sin_cos();
         let fx = cc * fl[0] - sc * fl[1];
         let fy = sc * fl[0] + cc * fl[1];
         let first = !s.now.t_s.is_finite();

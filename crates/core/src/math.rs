@@ -455,9 +455,9 @@ pub fn wrap_pi<T: Real>(a: T) -> T {
 
 /// `C = Rz(yaw) Ry(pitch) Rx(roll)` (eq. 1 with the (2,2) element corrected, R-03).
 pub fn dcm_from_euler<T: Real>(roll: T, pitch: T, yaw: T) -> Mat3<T> {
-    let (sf, cf) = (roll.sin(), roll.cos());
-    let (st, ct) = (pitch.sin(), pitch.cos());
-    let (sp, cp) = (yaw.sin(), yaw.cos());
+    let (sf, cf) = roll.sin_cos();
+    let (st, ct) = pitch.sin_cos();
+    let (sp, cp) = yaw.sin_cos();
     Mat3([
         [cp * ct, cp * st * sf - sp * cf, cp * st * cf + sp * sf],
         [sp * ct, sp * st * sf + cp * cf, sp * st * cf - cp * sf],
@@ -496,9 +496,9 @@ pub fn euler_from_dcm<T: Real>(c: &Mat3<T>) -> (T, T, T) {
 
 /// Hamilton quaternion `[w, x, y, z]` of `Rz(yaw) Ry(pitch) Rx(roll)`, with `w ≥ 0`.
 pub fn quat_from_euler<T: Real>(roll: T, pitch: T, yaw: T) -> [T; 4] {
-    let (sr, cr) = ((roll * T::HALF).sin(), (roll * T::HALF).cos());
-    let (sp, cp) = ((pitch * T::HALF).sin(), (pitch * T::HALF).cos());
-    let (sy, cy) = ((yaw * T::HALF).sin(), (yaw * T::HALF).cos());
+    let (sr, cr) = (roll * T::HALF).sin_cos();
+    let (sp, cp) = (pitch * T::HALF).sin_cos();
+    let (sy, cy) = (yaw * T::HALF).sin_cos();
     let q = [
         cr * cp * cy + sr * sp * sy,
         sr * cp * cy - cr * sp * sy,
@@ -551,7 +551,7 @@ pub(crate) fn nav_to_sensor<T: Real>(down: &Vec3<T>, yaw: T, v: &Vec3<T>) -> Vec
     } else {
         (T::ZERO, T::ONE)
     };
-    let (sp, cp) = (yaw.sin(), yaw.cos());
+    let (sp, cp) = yaw.sin_cos();
     // first and second rows of C (eq. 1), i.e. Cᵀe1 and Cᵀe2
     let r1 = Vec3::new(cp * ct, cp * st * sf - sp * cf, cp * st * cf + sp * sf);
     let r2 = Vec3::new(sp * ct, sp * st * sf + cp * cf, sp * st * cf - cp * sf);

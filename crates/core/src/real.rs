@@ -46,6 +46,8 @@ pub trait Real:
     fn sin(self) -> Self;
     /// Cosine.
     fn cos(self) -> Self;
+    /// Sine and cosine with one argument reduction (the same values as `sin`, `cos`).
+    fn sin_cos(self) -> (Self, Self);
     /// Four-quadrant arctangent of `self / x`.
     fn atan2(self, x: Self) -> Self;
     /// Arc cosine.
@@ -87,7 +89,7 @@ pub trait Real:
 }
 
 macro_rules! impl_real {
-    ($t:ty, $sqrt:ident, $sin:ident, $cos:ident, $atan2:ident, $acos:ident, $fabs:ident, $exp:ident, $hypot:ident, $floor:ident) => {
+    ($t:ty, $sqrt:ident, $sin:ident, $cos:ident, $sincos:ident, $atan2:ident, $acos:ident, $fabs:ident, $exp:ident, $hypot:ident, $floor:ident) => {
         impl Real for $t {
             const ZERO: Self = 0.0;
             const ONE: Self = 1.0;
@@ -114,6 +116,10 @@ macro_rules! impl_real {
             #[inline]
             fn cos(self) -> Self {
                 libm::$cos(self)
+            }
+            #[inline]
+            fn sin_cos(self) -> (Self, Self) {
+                libm::$sincos(self)
             }
             #[inline]
             fn atan2(self, x: Self) -> Self {
@@ -147,5 +153,5 @@ macro_rules! impl_real {
     };
 }
 
-impl_real!(f64, sqrt, sin, cos, atan2, acos, fabs, exp, hypot, floor);
-impl_real!(f32, sqrtf, sinf, cosf, atan2f, acosf, fabsf, expf, hypotf, floorf);
+impl_real!(f64, sqrt, sin, cos, sincos, atan2, acos, fabs, exp, hypot, floor);
+impl_real!(f32, sqrtf, sinf, cosf, sincosf, atan2f, acosf, fabsf, expf, hypotf, floorf);
