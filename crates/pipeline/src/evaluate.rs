@@ -169,7 +169,11 @@ pub fn run(src: &Source, params: Params, out: &Path) -> Result<RunOutcome> {
             bail!("--layout describes a user log: give the log with --imu FILE");
         };
         let layout = LogLayout::from_file(layout_path)?;
-        let mut gnss = GnssStream::of_layout(&layout, log)?;
+        // a separate GNSS file replaces the layout's GNSS columns (as `logs::load` does)
+        let mut gnss = match &src.gnss {
+            Some(g) => Some(GnssStream::open(g, src)?),
+            None => GnssStream::of_layout(&layout, log)?,
+        };
         let first = layout
             .imu_reader(log)?
             .take(1001)

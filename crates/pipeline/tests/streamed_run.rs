@@ -131,3 +131,43 @@ fn the_replay_reads_gnss_one_fix_ahead() {
         );
     });
 }
+
+/// A user log described by a TOML layout (no GNSS columns) with a separate recording-layout
+/// GNSS file: `run` streams that file's fixes, as the whole-file path (`logs::load`) does.
+#[test]
+fn a_layout_log_takes_the_gnss_file_given_beside_it() {
+    let dir = tempfile::tempdir().unwrap_or_else(|e| panic!("{e}"));
+    let imu = dir.path().join("imu.csv");
+    std::fs::write(&imu, gunzip(&recording().join("imu.csv.gz"))).unwrap_or_else(|e| panic!("{e}"));
+    let layout = dir.path().join("layout.toml");
+    std::fs::write(
+        &layout,
+        "[time]\ncolumn = \"t_s\"\n[gyro]\ncolumns = [\"gyr_x\", \"gyr_y\", \"gyr_z\"]\n\
+         [accel]\ncolumns = [\"acc_x\", \"acc_y\", \"acc_z\"]\n",
+    )
+    .unwrap_or_else(|e| panic!("{e}"));
+    let src = Source {
+        imu: Some(imu),
+        layout: Some(layout),
+        gnss: Some(recording().join("gnss.csv.gz")),
+        ..Source::default()
+    };
+    let streamed = dir.path().join("streamed.csv");
+    let r = evaluate::run(&src, Params::default(), &streamed).unwrap_or_else(|e| panic!("{e:#}"));
+    assert!(r.summary.gnss_used > 0, "{:?}", r.summary);
+    let fixes = gunzip(&recording().join("gnss.csv.gz")).lines().count() as u64 - 1;
+    assert!(
+        r.reports
+            .iter()
+            .any(|rep| rep.file.ends_with("gnss.csv.gz") && rep.rows == fixes),
+        "{:?}",
+        r.reports
+    );
+    let whole = dir.path().join("whole.csv");
+    whole_file_estimate(&src, &whole);
+    let (a, b) = (std::fs::read(&streamed), std::fs::read(&whole));
+    assert!(
+        a.is_ok() && a.as_ref().ok() == b.as_ref().ok(),
+        "estimates differ"
+    );
+}
