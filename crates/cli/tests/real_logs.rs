@@ -38,6 +38,29 @@ fn eval_ulog_scores_against_ekf2() {
     assert!(r["scored_samples"].as_u64().unwrap_or(0) > 6000);
 }
 
+/// GIVEN a ULog file under a name without its extension, WHEN `eval` with `--format ulog`,
+/// THEN it is scored as the ULog; without `--format` the error names the file and the option.
+#[test]
+fn eval_takes_a_log_without_its_extension_by_format() {
+    let dir = tempfile::tempdir().unwrap_or_else(|e| panic!("{e}"));
+    let log = dir.path().join("flight.bin");
+    std::fs::copy(ulog("auav_x21_flight.ulg"), &log).unwrap_or_else(|e| panic!("{e}"));
+    let out = run_ok(
+        bin()
+            .arg("eval")
+            .arg("--json")
+            .args(["--format", "ulog"])
+            .arg(&log),
+    );
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap_or_else(|e| panic!("{e}: {out}"));
+    assert_eq!(v[0]["reference"], "px4-ekf2", "{out}");
+    let err = run_err(bin().arg("eval").arg(&log));
+    assert!(
+        err.contains("flight.bin") && err.contains("--format"),
+        "{err}"
+    );
+}
+
 /// `run` writes an estimate for a ULog file; `compare` runs the peers on it.
 #[test]
 fn run_and_compare_take_ulog_files() {

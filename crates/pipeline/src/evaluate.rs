@@ -11,8 +11,7 @@ use cascade_ahrs_eval::{
     ConsistencyMetrics, EstSample, RecordingMetrics, RecordingSeries, Stats, Table,
 };
 use cascade_ahrs_io::{
-    find_recordings, EstimateReader, EstimateWriter, ImuReader, LogLayout, ReadReport, Recording,
-    TaggedRows,
+    find_recordings, EstimateReader, EstimateWriter, ImuReader, LogLayout, ReadReport, TaggedRows,
 };
 use serde::Serialize;
 use std::cell::RefCell;
@@ -198,7 +197,11 @@ pub fn run(src: &Source, params: Params, out: &Path) -> Result<RunOutcome> {
         reports.extend(gnss.map(GnssStream::into_report));
         summary
     } else {
-        let rec = src.recording.as_ref().map(Recording::open).transpose()?;
+        let rec = src
+            .recording
+            .as_deref()
+            .map(logs::open_recording)
+            .transpose()?;
         let imu_path = src
             .imu
             .clone()
@@ -354,7 +357,8 @@ pub fn eval_record(
 pub fn expand_recordings(args: &[PathBuf]) -> Result<Vec<PathBuf>> {
     let mut out = Vec::new();
     for a in args {
-        if logs::is_log_file(a) {
+        // a file is a log (its format from the extension or `--format`), never a recording
+        if a.is_file() {
             out.push(a.clone());
             continue;
         }

@@ -131,6 +131,19 @@ pub fn detect_format(path: &Path) -> Option<LogFormat> {
     }
 }
 
+/// Open a recording folder; a file given in its place is a log whose format neither its
+/// extension nor `--format` tells.
+pub fn open_recording(dir: &Path) -> Result<Recording> {
+    if dir.is_file() {
+        bail!(
+            "{}: a file, not a recording folder, and its format is not known from the \
+             extension (.ulg, .ubx, .nmea): give --format ulog, ubx or nmea",
+            dir.display()
+        );
+    }
+    Ok(Recording::open(dir)?)
+}
+
 /// Whether a path is a log file read directly (by extension) rather than a recording folder.
 pub fn is_log_file(path: &Path) -> bool {
     path.is_file() && detect_format(path).is_some()
@@ -358,7 +371,7 @@ pub fn load(src: &Source) -> Result<Loaded> {
     let mount = mount_of(src.mount.as_deref())?;
     let (name, imu_path, gnss_path, rec) = match &src.recording {
         Some(dir) => {
-            let rec = Recording::open(dir)?;
+            let rec = open_recording(dir)?;
             let imu = src.imu.clone().unwrap_or_else(|| rec.imu_path.clone());
             let gnss = src.gnss.clone().or_else(|| rec.gnss_path.clone());
             (rec.name(), imu, gnss, Some(rec))
