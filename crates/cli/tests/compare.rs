@@ -370,3 +370,17 @@ fn eval_reads_the_mount_yaw_columns_of_the_estimate() {
     }
     assert_eq!(old["inclination_rmse_deg"], changed["inclination_rmse_deg"]);
 }
+
+/// GIVEN a simulated car with a 4° mount yaw, WHEN `compare --json`, THEN the cascade
+/// reports its final mount yaw within 0.5° of the truth, and filters without one report null.
+#[test]
+fn compare_json_reports_the_cascades_mount_yaw() {
+    let out = run_ok(bin().args(["compare", "road", "--crab-deg", "4", "--json"]));
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap_or_else(|e| panic!("{e}: {out}"));
+    let filters = &v[0]["filters"];
+    let ours = &filters["cascade-recommended"];
+    assert!((num(ours, "mount_yaw_deg") - 4.0).abs() < 0.5, "{ours}");
+    assert!(num(ours, "mount_yaw_final_error_deg").abs() < 0.5, "{ours}");
+    assert!(num(ours, "mount_yaw_sigma_deg") > 0.0, "{ours}");
+    assert!(filters["madgwick"]["mount_yaw_deg"].is_null());
+}

@@ -93,6 +93,9 @@ pub struct FilterOut {
     pub heading_established: Option<bool>,
     /// The cascade's 1σ of roll, pitch and yaw, rad (`None` for the other filters).
     pub sigma_rpy_rad: Option<[f64; 3]>,
+    /// The cascade's mount yaw (course-to-heading offset) and its 1σ, rad (`None` for the
+    /// other filters).
+    pub mount_yaw_rad: Option<[f64; 2]>,
 }
 
 impl FilterOut {
@@ -145,6 +148,7 @@ impl FilterRun {
             flags,
             heading_established: f.heading_established(),
             sigma_rpy_rad: None,
+            mount_yaw_rad: None,
         }
     }
 
@@ -187,7 +191,7 @@ impl FilterRun {
     }
 
     /// [`FilterRun::feed`], and for a cascade also its roll, pitch and yaw 1σ in
-    /// [`FilterOut::sigma_rpy_rad`]: read in a second, untimed pass over a copy of the
+    /// [`FilterOut::sigma_rpy_rad`] and its mount yaw in [`FilterOut::mount_yaw_rad`]: read in a second, untimed pass over a copy of the
     /// unfed cascade (deterministic, so the same estimates), so that reading them does not
     /// change the timing.
     pub fn feed_with_sigmas(
@@ -215,6 +219,8 @@ impl FilterRun {
                 }
                 let (_, (sr, sp)) = c.est.roll_pitch_with_sigma_rad();
                 o.sigma_rpy_rad = Some([sr, sp, c.est.yaw_sigma_rad()]);
+                let (m, sm) = c.est.mount_yaw_rad();
+                o.mount_yaw_rad = Some([m, sm]);
             }
         }
         (out, ns)
@@ -336,8 +342,8 @@ pub fn est_extras(out: &[FilterOut]) -> Vec<EstExtra> {
         .map(|o| EstExtra {
             sigma_rpy_rad: o.sigma_rpy_rad,
             heading_valid: o.flags.map(|_| o.has(Flags::HEADING_VALID)),
-            mount_yaw_rad: None,
-            mount_yaw_sigma_rad: None,
+            mount_yaw_rad: o.mount_yaw_rad.map(|m| m[0]),
+            mount_yaw_sigma_rad: o.mount_yaw_rad.map(|m| m[1]),
         })
         .collect()
 }
