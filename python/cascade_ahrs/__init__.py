@@ -14,7 +14,7 @@ from __future__ import annotations
 
 import json
 import os
-from typing import Any, Dict, List, Mapping, Optional, Union
+from typing import Any, Dict, List, Mapping, Optional, Tuple, Union
 
 import numpy as np
 
@@ -215,6 +215,10 @@ class Estimator:
     def yaw_sigma_rad(self) -> float:
         return self._e.yaw_sigma_rad()
 
+    def mount_yaw_rad(self) -> Tuple[float, float]:
+        """Course-to-heading offset (mount yaw, leeway, crab) and its 1 sigma, rad."""
+        return self._e.mount_yaw_rad()
+
     def quaternion(self) -> np.ndarray:
         """Sensor-to-NED attitude quaternion ``[w, x, y, z]``."""
         return np.array(self._e.quaternion())
@@ -246,7 +250,11 @@ class Estimator:
         return self._e.adaptive_noise_m2_s4()
 
     def counters(self) -> Dict[str, int]:
-        """Running totals: samples used and skipped, gaps, GNSS fixes used and rejected, ..."""
+        """Running totals (counts): IMU samples used and skipped (also per reason:
+        ``skipped_non_finite``, ``skipped_zero_accel``, ``skipped_non_increasing_time``),
+        gaps, GNSS fixes used and rejected, bias updates (applied, windows skipped, gated),
+        rest updates, saturated samples, tilt re-openings, acceleration-matching heading
+        updates and heading re-initialisations."""
         return self._e.counters()
 
     def set_gyro_bias(self, bias_rad_s, sigma_rad_s: float) -> None:

@@ -426,6 +426,12 @@ impl PyEstimator {
     fn yaw_sigma_rad(&self) -> f64 {
         with_est!(self, e => e.yaw_sigma_rad().to_f64())
     }
+    fn mount_yaw_rad(&self) -> (f64, f64) {
+        with_est!(self, e => {
+            let (m, s) = e.mount_yaw_rad();
+            (m.to_f64(), s.to_f64())
+        })
+    }
     fn quaternion(&self) -> [f64; 4] {
         with_est!(self, e => e.quaternion().map(|v| v.to_f64()))
     }
@@ -458,6 +464,9 @@ impl PyEstimator {
         let d = PyDict::new(py);
         d.set_item("imu_used", k.imu_used)?;
         d.set_item("skipped", k.skipped())?;
+        d.set_item("skipped_non_finite", k.skipped_non_finite)?;
+        d.set_item("skipped_zero_accel", k.skipped_zero_accel)?;
+        d.set_item("skipped_non_increasing_time", k.skipped_non_increasing_time)?;
         d.set_item("gaps", k.gaps)?;
         d.set_item("gnss_used", k.gnss_used)?;
         d.set_item("gnss_rejected", k.gnss_rejected)?;
@@ -467,6 +476,8 @@ impl PyEstimator {
         d.set_item("rest_updates", k.rest_updates)?;
         d.set_item("saturated", k.saturated)?;
         d.set_item("tilt_reopened", k.tilt_reopened)?;
+        d.set_item("accel_match_updates", k.accel_match_updates)?;
+        d.set_item("heading_reinits", k.heading_reinits)?;
         d.into_py_any(py)
     }
     fn set_gyro_bias(&mut self, bias_rad_s: [f64; 3], sigma_rad_s: f64) {

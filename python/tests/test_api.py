@@ -103,6 +103,20 @@ def test_estimator_at_rest_and_state():
         f32.set_state(s)
 
 
+def test_estimator_counters_per_reason_and_mount_yaw():
+    e = ca.Estimator(dt=0.01)
+    e.update_imu(0.0, [0.0, 0.0, 0.0], [0.0, 0.0, -9.80665])
+    e.update_imu(0.01, [float("nan"), 0.0, 0.0], [0.0, 0.0, -9.80665])
+    e.update_imu(0.02, [0.0, 0.0, 0.0], [0.0, 0.0, 0.0])
+    e.update_imu(0.0, [0.0, 0.0, 0.0], [0.0, 0.0, -9.80665])  # not after the last used
+    c = e.counters()
+    assert (c["skipped_non_finite"], c["skipped_zero_accel"], c["skipped_non_increasing_time"]) == (1, 1, 1)
+    assert c["skipped"] == 3 and c["imu_used"] == 1
+    assert c["accel_match_updates"] == 0 and c["heading_reinits"] == 0
+    m, sm = e.mount_yaw_rad()
+    assert m == 0.0 and sm > 0.0  # the prior: no mount yaw, its default sigma
+
+
 def test_estimator_matches_run_batch(gis):
     r = ca.read_recording(gis)
     n = 3000
