@@ -687,7 +687,10 @@ impl<T: Real> TiltFilter<T> {
                 (xp, TiltCovariance::Full(cap(p, cov).floor_diag(floor)))
             }
         };
-        if !xp.is_finite() {
+        // A reading of no specific force (free fall, |y| ≪ g) against a wide-open
+        // covariance gives K ≈ I/g and x⁻ + K e = x⁻ − x⁻ = 0 to rounding (exactly 0 in
+        // f32): the update then says nothing about the direction, and is not applied.
+        if !xp.is_finite() || xp.norm_sq() == T::ZERO {
             return false;
         }
         s.down = xp;
