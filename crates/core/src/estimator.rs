@@ -835,4 +835,36 @@ mod tests {
             assert!((want - got).norm() < 1e-12, "{want:?} {got:?}");
         }
     }
+
+    /// GIVEN a level unit at rest, WHEN a fix reports 1e15 m/s (finite when squared in
+    /// f32) or a non-finite velocity, THEN it is rejected as invalid input and the down
+    /// vector stays level; a fix at 500 m/s is not rejected as invalid.
+    #[test]
+    fn implausible_gnss_velocities_are_invalid_input() {
+        let mut e =
+            Estimator::<f32>::new(Params::default(), 0.01).unwrap_or_else(|e| panic!("{e}"));
+        let mut t = 0.0;
+        let mut fix = |e: &mut Estimator<f32>, t: f64, v: [f32; 3]| {
+            e.update_imu(t, [0.0; 3], [0.0, 0.0, -9.80665]);
+            e.update_gnss(t, v)
+        };
+        for v in [
+            [1e15, 0.0, 0.0],
+            [0.0, f32::INFINITY, 0.0],
+            [0.0, 0.0, -3e4],
+        ] {
+            t += 0.2;
+            assert_eq!(
+                fix(&mut e, t, v),
+                GnssOutcome::Rejected(GnssReject::InvalidInput)
+            );
+        }
+        t += 0.2;
+        assert_ne!(
+            fix(&mut e, t, [500.0, 0.0, 0.0]),
+            GnssOutcome::Rejected(GnssReject::InvalidInput)
+        );
+        let d = e.down_sensor();
+        assert!(d[2] > 0.999_99, "{d:?}");
+    }
 }
