@@ -844,7 +844,7 @@ mod tests {
         let mut e =
             Estimator::<f32>::new(Params::default(), 0.01).unwrap_or_else(|e| panic!("{e}"));
         let mut t = 0.0;
-        let mut fix = |e: &mut Estimator<f32>, t: f64, v: [f32; 3]| {
+        let fix = |e: &mut Estimator<f32>, t: f64, v: [f32; 3]| {
             e.update_imu(t, [0.0; 3], [0.0, 0.0, -9.80665]);
             e.update_gnss(t, v)
         };
