@@ -13,6 +13,9 @@ use crate::tilt::{TiltFilter, TiltState};
 
 /// GNSS acceleration is differenced only from fixes at most this far apart, s.
 const GNSS_ACCEL_MAX_SPACING_S: f64 = 0.5;
+/// ... and at least this far (no receiver reports faster than 1 kHz; closer stamps are
+/// duplicates whose difference, divided by the spacing, would overflow), s.
+const GNSS_ACCEL_MIN_SPACING_S: f64 = 1e-3;
 /// ... and used for this long after the newer fix, s.
 const GNSS_ACCEL_MAX_AGE_S: f64 = 0.5;
 
@@ -602,7 +605,7 @@ impl<T: Real> Estimator<T> {
             }
             if let Some((tp, vp)) = self.gnss_prev {
                 let dt = t_s - tp;
-                if dt > 0.0 && dt <= GNSS_ACCEL_MAX_SPACING_S {
+                if (GNSS_ACCEL_MIN_SPACING_S..=GNSS_ACCEL_MAX_SPACING_S).contains(&dt) {
                     let a = (v - vp).scale(T::ONE / T::from_f64(dt));
                     // per-axis variance of the acceleration GNSS allows: the larger of the
                     // last two differences (an onset lags by up to a fix interval), spread
