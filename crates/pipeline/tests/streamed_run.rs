@@ -35,6 +35,20 @@ fn whole_file_estimate(src: &Source, out: &Path) {
     w.finish().unwrap_or_else(|e| panic!("{e}"));
 }
 
+/// `run` (streamed) on `src` into `dir`, checked byte for byte against the whole-file path.
+fn streamed_equals_whole(src: &Source, dir: &Path) -> evaluate::RunOutcome {
+    let streamed = dir.join("streamed.csv");
+    let r = evaluate::run(src, Params::default(), &streamed).unwrap_or_else(|e| panic!("{e:#}"));
+    let whole = dir.join("whole.csv");
+    whole_file_estimate(src, &whole);
+    let (a, b) = (std::fs::read(&streamed), std::fs::read(&whole));
+    assert!(
+        a.is_ok() && a.as_ref().ok() == b.as_ref().ok(),
+        "estimates differ"
+    );
+    r
+}
+
 #[test]
 fn streamed_run_equals_the_whole_file_replay() {
     let dir = tempfile::tempdir().unwrap_or_else(|e| panic!("{e}"));
@@ -42,15 +56,7 @@ fn streamed_run_equals_the_whole_file_replay() {
         recording: Some(recording()),
         ..Source::default()
     };
-    let streamed = dir.path().join("streamed.csv");
-    let r = evaluate::run(&src, Params::default(), &streamed).unwrap_or_else(|e| panic!("{e:#}"));
-    let whole = dir.path().join("whole.csv");
-    whole_file_estimate(&src, &whole);
-    let (a, b) = (std::fs::read(&streamed), std::fs::read(&whole));
-    assert!(
-        a.is_ok() && a.as_ref().ok() == b.as_ref().ok(),
-        "estimates differ"
-    );
+    let r = streamed_equals_whole(&src, dir.path());
     assert!(r.summary.gnss_used > 0, "{:?}", r.summary);
     // the IMU report, then the GNSS report, as before
     assert_eq!(r.reports.len(), 2);
@@ -152,8 +158,7 @@ fn a_layout_log_takes_the_gnss_file_given_beside_it() {
         gnss: Some(recording().join("gnss.csv.gz")),
         ..Source::default()
     };
-    let streamed = dir.path().join("streamed.csv");
-    let r = evaluate::run(&src, Params::default(), &streamed).unwrap_or_else(|e| panic!("{e:#}"));
+    let r = streamed_equals_whole(&src, dir.path());
     assert!(r.summary.gnss_used > 0, "{:?}", r.summary);
     let fixes = gunzip(&recording().join("gnss.csv.gz")).lines().count() as u64 - 1;
     assert!(
@@ -162,12 +167,5 @@ fn a_layout_log_takes_the_gnss_file_given_beside_it() {
             .any(|rep| rep.file.ends_with("gnss.csv.gz") && rep.rows == fixes),
         "{:?}",
         r.reports
-    );
-    let whole = dir.path().join("whole.csv");
-    whole_file_estimate(&src, &whole);
-    let (a, b) = (std::fs::read(&streamed), std::fs::read(&whole));
-    assert!(
-        a.is_ok() && a.as_ref().ok() == b.as_ref().ok(),
-        "estimates differ"
     );
 }
