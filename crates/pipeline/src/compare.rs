@@ -191,9 +191,9 @@ impl FilterRun {
     }
 
     /// [`FilterRun::feed`], and for a cascade also its roll, pitch and yaw 1σ in
-    /// [`FilterOut::sigma_rpy_rad`] and its mount yaw in [`FilterOut::mount_yaw_rad`]: read in a second, untimed pass over a copy of the
-    /// unfed cascade (deterministic, so the same estimates), so that reading them does not
-    /// change the timing.
+    /// [`FilterOut::sigma_rpy_rad`] and its mount yaw in [`FilterOut::mount_yaw_rad`]: read
+    /// in a second, untimed pass over a copy of the unfed cascade (deterministic, so the
+    /// same estimates), so that reading them does not change the timing.
     pub fn feed_with_sigmas(
         &mut self,
         samples: &[Sample],
