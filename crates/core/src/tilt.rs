@@ -52,6 +52,28 @@ fn guard<T: Real>(p: &Params, x: Vec3<T>) -> Vec3<T> {
     }
 }
 
+/// One step of a second-order low-pass of a vector, transposed direct form II with
+/// `b1 = 2 b0`, `b2 = b0` and coefficients `[b0, a1, a2]`: the output, the memory updated.
+#[inline]
+fn butterworth_step<T: Real>(y: &Vec3<T>, ba: &[T; 3], memory: &mut [Vec3<T>; 2]) -> Vec3<T> {
+    let [b0, a1, a2] = *ba;
+    let [m1, m2] = *memory;
+    let out = y.scale(b0) + m1;
+    *memory = [
+        y.scale(T::TWO * b0) - out.scale(a1) + m2,
+        y.scale(b0) - out.scale(a2),
+    ];
+    out
+}
+
+/// The memory of [`butterworth_step`] in steady state on the reading `y` (the filter
+/// starts from its first reading).
+#[inline]
+fn butterworth_start<T: Real>(y: &Vec3<T>, ba: &[T; 3]) -> [Vec3<T>; 2] {
+    let [b0, _, a2] = *ba;
+    [y.scale(T::ONE - b0), y.scale(b0 - a2)]
+}
+
 fn cap<T: Real>(p: &Params, m: Mat3<T>) -> Mat3<T> {
     if p.normalize_tilt {
         // a unit state keeps P bounded: the guard is only needed without normalisation
@@ -486,19 +508,13 @@ impl<T: Real> TiltFilter<T> {
         // The short vibration low-pass (extension): with GNSS the measurement is the
         // reading with its vibration band (above the cut-off) removed, not the raw one.
         let vibration_gain = if c.accel_vibration_s > T::ZERO {
-            let [b0, a1, a2] = c.accel_vibration_ba;
             if s.accel_vibration_valid {
-                let [m1, m2] = s.accel_vibration_memory_m_s2;
-                let out = y.scale(b0) + m1;
-                s.accel_vibration_memory_m_s2 = [
-                    y.scale(T::TWO * b0) - out.scale(a1) + m2,
-                    y.scale(b0) - out.scale(a2),
-                ];
-                s.accel_vibration_m_s2 = out;
+                s.accel_vibration_m_s2 =
+                    butterworth_step(y, &c.accel_vibration_ba, &mut s.accel_vibration_memory_m_s2);
                 c.accel_vibration_noise_gain
             } else {
                 s.accel_vibration_m_s2 = *y;
-                s.accel_vibration_memory_m_s2 = [y.scale(T::ONE - b0), y.scale(b0 - a2)];
+                s.accel_vibration_memory_m_s2 = butterworth_start(y, &c.accel_vibration_ba);
                 s.accel_vibration_valid = true;
                 T::ONE
             }
@@ -512,23 +528,15 @@ impl<T: Real> TiltFilter<T> {
             *y
         };
         let y = if c.accel_lowpass_s > T::ZERO {
-            let [b0, a1, a2] = c.accel_lowpass_ba;
             // the variance of white noise through the low-pass
             let var_gain = if !s.accel_lowpass_valid {
-                // start in steady state on the first reading
                 s.accel_lowpass_m_s2 = *y;
-                s.accel_lowpass_memory_m_s2 = [y.scale(T::ONE - b0), y.scale(b0 - a2)];
+                s.accel_lowpass_memory_m_s2 = butterworth_start(y, &c.accel_lowpass_ba);
                 s.accel_lowpass_valid = true;
                 T::ONE
             } else if p.accel_lowpass_filter == AccelLowpass::Butterworth {
-                // transposed direct form II, b1 = 2 b0, b2 = b0
-                let [m1, m2] = s.accel_lowpass_memory_m_s2;
-                let out = y.scale(b0) + m1;
-                s.accel_lowpass_memory_m_s2 = [
-                    y.scale(T::TWO * b0) - out.scale(a1) + m2,
-                    y.scale(b0) - out.scale(a2),
-                ];
-                s.accel_lowpass_m_s2 = out;
+                s.accel_lowpass_m_s2 =
+                    butterworth_step(y, &c.accel_lowpass_ba, &mut s.accel_lowpass_memory_m_s2);
                 c.accel_lowpass_noise_gain
             } else {
                 let b = s.accel_lowpass_beta;
