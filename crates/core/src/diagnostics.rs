@@ -149,6 +149,8 @@ pub struct Internals<T> {
     pub bias_innovation_m_s2: Vec3<T>,
     /// Last GNSS heading innovation, rad.
     pub heading_innovation_rad: T,
+    /// Its predicted variance, rad² (0 after an initialisation): NIS = innovation² / this.
+    pub heading_innovation_var_rad2: T,
     /// Gyro heading rate `ψ̇_gyro` of eq. 46, rad/s.
     pub yaw_rate_rad_s: T,
     /// Residual z bias of the optional 2-state heading filter, rad/s.

@@ -756,6 +756,7 @@ impl<T: Real> Estimator<T> {
             bias_window_elapsed_s: bs.window.elapsed_s,
             bias_innovation_m_s2: bs.innovation_m_s2,
             heading_innovation_rad: hs.innovation_rad,
+            heading_innovation_var_rad2: hs.innovation_var_rad2,
             yaw_rate_rad_s: hs.yaw_rate_rad_s,
             heading_bias_z_rad_s: hs.bias_z_rad_s,
         }

@@ -32,6 +32,9 @@ pub struct HeadingState<T> {
     pub body_rate_z_rad_s: T,
     /// Last GNSS innovation `wrap(ψ_GNSS − ψ⁻)`, rad.
     pub innovation_rad: T,
+    /// Its predicted variance `P_ψ⁻ + R`, rad² (0 after an initialisation): the NIS of
+    /// the update is `innovation_rad² / innovation_var_rad2`.
+    pub innovation_var_rad2: T,
 }
 
 /// Why a GNSS fix was not used.
@@ -107,6 +110,7 @@ impl<T: Real> HeadingFilter<T> {
                 yaw_rate_rad_s: T::ZERO,
                 body_rate_z_rad_s: T::ZERO,
                 innovation_rad: T::ZERO,
+                innovation_var_rad2: T::ZERO,
             },
         }
     }
@@ -275,6 +279,7 @@ impl<T: Real> HeadingFilter<T> {
             s.cov[1][0] = T::ZERO;
             s.initialised = true;
             s.innovation_rad = T::ZERO;
+            s.innovation_var_rad2 = T::ZERO;
             return GnssOutcome::Used {
                 initialised: true,
                 deweighted,
@@ -312,6 +317,7 @@ impl<T: Real> HeadingFilter<T> {
             s.cov[0][0] = (T::ONE - k0) * p0[0][0];
         }
         s.innovation_rad = nu;
+        s.innovation_var_rad2 = sv;
         nu
     }
 
@@ -324,6 +330,7 @@ impl<T: Real> HeadingFilter<T> {
         s.cov[1][0] = T::ZERO;
         s.initialised = true;
         s.innovation_rad = T::ZERO;
+        s.innovation_var_rad2 = T::ZERO;
     }
 }
 

@@ -1,15 +1,18 @@
 //! Monte Carlo consistency (issue 11): 50 seeds of S2, the vehicle, road and ship scenarios;
-//! at every sample the NEES `(err/σ)²` of roll, pitch and (valid) heading is averaged over
-//! the seeds and compared with the two-sided 95 % band of χ²(N)/N, N = 50 runs
-//! (Bar-Shalom's N-run average NEES; [0.647, 1.428]). Prints, per scenario and angle, the
-//! time-averaged seed-averaged NEES and the fraction of samples inside the band; asserts only
-//! that everything is finite (the figures are for the report, not a gate).
+//! at every sample the NEES `(err/σ)²` of roll, pitch, (valid) heading and each gyro-bias
+//! axis is averaged over the seeds and compared with the two-sided 95 % band of χ²(N)/N,
+//! N = 50 runs (Bar-Shalom's N-run average NEES; [0.647, 1.428]). The NIS `ν²/S` of every
+//! heading measurement update (GNSS course or acceleration matching) is averaged over all
+//! updates of all seeds and compared with the 95 % band of χ²(M)/M for its M updates. Prints,
+//! per scenario and quantity, the time-averaged seed-averaged NEES and the fraction of samples
+//! inside the band, and the mean NIS with its band; asserts only that everything is finite
+//! (the figures are for the report, not a gate).
 //!
 //! ```sh
 //! cargo test --release -p cascade-ahrs --test monte_carlo -- --ignored --nocapture
 //! ```
 
-use cascade_ahrs::{Estimator, Flags, Params};
+use cascade_ahrs::{Estimator, Flags, GnssOutcome, Params};
 use cascade_ahrs_sim::{simulate, Scenario, SimConfig};
 use std::f64::consts::PI;
 
@@ -23,15 +26,29 @@ fn wrap(a: f64) -> f64 {
     (a + PI).rem_euclid(2.0 * PI) - PI
 }
 
-fn scenario_nees(sc: Scenario) -> [(f64, f64, usize); 3] {
+/// Quantities whose NEES is averaged: roll, pitch, heading, gyro bias x, y, z.
+const NAMES: [&str; 6] = ["roll", "pitch", "heading", "bias x", "bias y", "bias z"];
+
+/// The 95 % band of χ²(m)/m (Wilson–Hilferty), for the mean NIS of `m` updates.
+fn chi2_mean_band(m: usize) -> (f64, f64) {
+    let k = m.max(1) as f64;
+    let c = 2.0 / (9.0 * k);
+    let q = |z: f64| (1.0 - c + z * c.sqrt()).powi(3);
+    (q(-1.959_964), q(1.959_964))
+}
+
+/// Per quantity `(time mean of the seed-averaged NEES, fraction inside the band, samples)`,
+/// and `(mean NIS, updates)` of the heading updates.
+fn scenario_nees(sc: Scenario) -> ([(f64, f64, usize); 6], (f64, usize)) {
     // per sample: sum over seeds of NEES, and how many seeds contributed
-    let mut sum: Vec<[f64; 3]> = Vec::new();
-    let mut cnt: Vec<[u32; 3]> = Vec::new();
+    let mut sum: Vec<[f64; 6]> = Vec::new();
+    let mut cnt: Vec<[u32; 6]> = Vec::new();
+    let (mut nis_sum, mut nis_n) = (0.0, 0usize);
     for seed in 1..=SEEDS {
         let run = simulate(&SimConfig::new(sc, sc.default_profile(), seed));
         if sum.is_empty() {
-            sum = vec![[0.0; 3]; run.imu.len()];
-            cnt = vec![[0; 3]; run.imu.len()];
+            sum = vec![[0.0; 6]; run.imu.len()];
+            cnt = vec![[0; 6]; run.imu.len()];
         }
         let mut est =
             Estimator::<f64>::new(Params::default(), run.dt_s).expect("default parameters");
@@ -39,12 +56,30 @@ fn scenario_nees(sc: Scenario) -> [(f64, f64, usize); 3] {
         for (i, (imu, truth)) in run.imu.iter().zip(&run.truth).enumerate().take(sum.len()) {
             est.update_imu(imu.t_s, imu.gyr_rad_s, imu.acc_m_s2);
             while let Some(g) = gnss.next_if(|g| g.t_s <= imu.t_s) {
-                est.update_gnss(g.t_s, g.vel_ned_m_s);
+                let matched = est.counters().accel_match_updates;
+                let out = est.update_gnss(g.t_s, g.vel_ned_m_s);
+                // a course update, or an acceleration matching (the last one of the fix)
+                let updated = matches!(
+                    out,
+                    GnssOutcome::Used {
+                        initialised: false,
+                        ..
+                    }
+                ) || est.counters().accel_match_updates > matched;
+                let int = est.internals();
+                if updated && imu.t_s >= SKIP_S && int.heading_innovation_var_rad2 > 0.0 {
+                    let nis = int.heading_innovation_rad * int.heading_innovation_rad
+                        / int.heading_innovation_var_rad2;
+                    assert!(nis.is_finite(), "{sc:?} seed {seed}: NIS {nis}");
+                    nis_sum += nis;
+                    nis_n += 1;
+                }
             }
             if imu.t_s < SKIP_S {
                 continue;
             }
             let ((r, p), (sr, sp)) = est.roll_pitch_with_sigma_rad();
+            let (b, sb) = (est.gyro_bias_rad_s(), est.gyro_bias_sigma_rad_s());
             let errs = [
                 (wrap(r - truth.roll_rad), sr, true),
                 (wrap(p - truth.pitch_rad), sp, true),
@@ -53,6 +88,9 @@ fn scenario_nees(sc: Scenario) -> [(f64, f64, usize); 3] {
                     est.yaw_sigma_rad(),
                     est.flags().contains(Flags::HEADING_VALID),
                 ),
+                (b[0] - truth.bgyr_rad_s[0], sb[0], true),
+                (b[1] - truth.bgyr_rad_s[1], sb[1], true),
+                (b[2] - truth.bgyr_rad_s[2], sb[2], true),
             ];
             for (j, (e, s, ok)) in errs.into_iter().enumerate() {
                 if ok && s > 0.0 && s.is_finite() {
@@ -67,7 +105,7 @@ fn scenario_nees(sc: Scenario) -> [(f64, f64, usize); 3] {
             }
         }
     }
-    let mut out = [(0.0, 0.0, 0usize); 3];
+    let mut out = [(0.0, 0.0, 0usize); 6];
     for (j, o) in out.iter_mut().enumerate() {
         let (mut total, mut inside, mut n) = (0.0, 0usize, 0usize);
         for (s, c) in sum.iter().zip(&cnt) {
@@ -82,7 +120,7 @@ fn scenario_nees(sc: Scenario) -> [(f64, f64, usize); 3] {
         }
         *o = (total / n.max(1) as f64, inside as f64 / n.max(1) as f64, n);
     }
-    out
+    (out, (nis_sum / nis_n.max(1) as f64, nis_n))
 }
 
 #[test]
@@ -94,8 +132,8 @@ fn monte_carlo_nees_against_the_95_percent_band() {
         Scenario::Road,
         Scenario::Ship,
     ] {
-        let r = scenario_nees(sc);
-        for (name, (mean, inside, n)) in ["roll", "pitch", "heading"].iter().zip(r) {
+        let (r, (nis, m)) = scenario_nees(sc);
+        for (name, (mean, inside, n)) in NAMES.iter().zip(r) {
             println!(
                 "{:8} {name:8} seed-averaged NEES {mean:7.3} (time mean), {:5.1} % of {n} samples inside [{:.3}, {:.3}]",
                 sc.name(),
@@ -105,5 +143,11 @@ fn monte_carlo_nees_against_the_95_percent_band() {
             );
             assert!(mean.is_finite());
         }
+        let (lo, hi) = chi2_mean_band(m);
+        println!(
+            "{:8} heading update NIS {nis:7.3} (mean of {m} updates, band [{lo:.3}, {hi:.3}])",
+            sc.name()
+        );
+        assert!(nis.is_finite());
     }
 }
