@@ -37,9 +37,11 @@ fn chi2_mean_band(m: usize) -> (f64, f64) {
     (q(-1.959_964), q(1.959_964))
 }
 
-/// Per quantity `(time mean of the seed-averaged NEES, fraction inside the band, samples)`,
-/// and `(mean NIS, updates)` of the heading updates.
-fn scenario_nees(sc: Scenario) -> ([(f64, f64, usize); 6], (f64, usize)) {
+/// Per quantity: time mean of the seed-averaged NEES, fraction inside the band, samples.
+type NeesRow = (f64, f64, usize);
+
+/// Per quantity a [`NeesRow`], and `(mean NIS, updates)` of the heading updates.
+fn scenario_nees(sc: Scenario) -> ([NeesRow; 6], (f64, usize)) {
     // per sample: sum over seeds of NEES, and how many seeds contributed
     let mut sum: Vec<[f64; 6]> = Vec::new();
     let mut cnt: Vec<[u32; 6]> = Vec::new();
