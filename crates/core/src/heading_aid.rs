@@ -23,7 +23,7 @@
 //!   specific force of `[t_j − L, t_k − L]`, from a fixed ring of recent samples (no alloc).
 
 use crate::heading::{GnssOutcome, GnssReject, HeadingFilter};
-use crate::math::{wrap_pi, Vec3};
+use crate::math::{tilt_sin_cos, wrap_pi, Vec3};
 use crate::params::{Coefficients, Params, Platform, YawRateSource};
 use crate::real::Real;
 
@@ -162,14 +162,7 @@ pub struct HeadingAid<T> {
 
 fn level_horizontal<T: Real>(down: &Vec3<T>, f: &Vec3<T>) -> [T; 2] {
     // first two rows of Ry(θ)Rx(φ) from x = [−sθ, cθ sφ, cθ cφ] (eq. 1 with ψ = 0)
-    let x = down.normalized();
-    let st = -x.0[0];
-    let ct = (x.0[1] * x.0[1] + x.0[2] * x.0[2]).sqrt();
-    let (sf, cf) = if ct > T::ZERO {
-        (x.0[1] / ct, x.0[2] / ct)
-    } else {
-        (T::ZERO, T::ONE)
-    };
+    let ((st, ct, sf, cf), _) = tilt_sin_cos(down);
     [
         ct * f.0[0] + st * sf * f.0[1] + st * cf * f.0[2],
         cf * f.0[1] - sf * f.0[2],

@@ -540,9 +540,10 @@ pub fn dcm_from_quat<T: Real>(q: &[T; 4]) -> Mat3<T> {
     ])
 }
 
-/// `Cᵀ v` for a NED vector `v`, with `C = Rz(ψ) Ry(θ) Rx(φ)` built from the down vector
-/// `x = Cᵀe3 = [−sin θ, cos θ sin φ, cos θ cos φ]` and the heading (no inverse trigonometry).
-pub(crate) fn nav_to_sensor<T: Real>(down: &Vec3<T>, yaw: T, v: &Vec3<T>) -> Vec3<T> {
+/// `(sin θ, cos θ, sin φ, cos φ)` from the down vector
+/// `x = [−sin θ, cos θ sin φ, cos θ cos φ]` (no inverse trigonometry), and `x` normalised.
+/// At pitch ±90° the roll is taken as 0.
+pub(crate) fn tilt_sin_cos<T: Real>(down: &Vec3<T>) -> ((T, T, T, T), Vec3<T>) {
     let x = down.normalized();
     let st = -x.0[0];
     let ct = (x.0[1] * x.0[1] + x.0[2] * x.0[2]).sqrt();
@@ -551,6 +552,13 @@ pub(crate) fn nav_to_sensor<T: Real>(down: &Vec3<T>, yaw: T, v: &Vec3<T>) -> Vec
     } else {
         (T::ZERO, T::ONE)
     };
+    ((st, ct, sf, cf), x)
+}
+
+/// `Cᵀ v` for a NED vector `v`, with `C = Rz(ψ) Ry(θ) Rx(φ)` built from the down vector
+/// `x = Cᵀe3 = [−sin θ, cos θ sin φ, cos θ cos φ]` and the heading (no inverse trigonometry).
+pub(crate) fn nav_to_sensor<T: Real>(down: &Vec3<T>, yaw: T, v: &Vec3<T>) -> Vec3<T> {
+    let ((st, ct, sf, cf), x) = tilt_sin_cos(down);
     let (sp, cp) = yaw.sin_cos();
     // first and second rows of C (eq. 1), i.e. Cᵀe1 and Cᵀe2
     let r1 = Vec3::new(cp * ct, cp * st * sf - sp * cf, cp * st * cf + sp * sf);
