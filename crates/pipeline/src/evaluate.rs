@@ -52,10 +52,15 @@ fn stream_rows(
     est: &mut Estimator<f64>,
     rows: &mut dyn Iterator<Item = Result<cascade_ahrs_io::ImuRow, cascade_ahrs_io::IoError>>,
     mount: &cascade_ahrs_io::Mount,
-    gnss: &mut dyn Iterator<Item = Result<GnssIn, cascade_ahrs_io::IoError>>,
+    gnss: Option<&mut GnssStream>,
     bar: &progress::Bar,
     writer: &mut EstimateWriter,
 ) -> Result<ReplaySummary> {
+    let mut none = std::iter::empty();
+    let gnss: &mut dyn Iterator<Item = Result<GnssIn, cascade_ahrs_io::IoError>> = match gnss {
+        Some(g) => g,
+        None => &mut none,
+    };
     let read_err: RefCell<Option<anyhow::Error>> = RefCell::new(None);
     let mut write_err: Option<anyhow::Error> = None;
     let imu = std::iter::from_fn(|| {
@@ -185,10 +190,7 @@ pub fn run(src: &Source, params: Params, out: &Path) -> Result<RunOutcome> {
             &mut est,
             &mut reader,
             &cascade_ahrs_io::Mount::identity(),
-            gnss.as_mut().map_or(
-                &mut std::iter::empty() as &mut dyn Iterator<Item = _>,
-                |g| g,
-            ),
+            gnss.as_mut(),
             &bar,
             &mut writer,
         )
@@ -236,10 +238,7 @@ pub fn run(src: &Source, params: Params, out: &Path) -> Result<RunOutcome> {
             &mut est,
             &mut reader,
             &mount,
-            gnss.as_mut().map_or(
-                &mut std::iter::empty() as &mut dyn Iterator<Item = _>,
-                |g| g,
-            ),
+            gnss.as_mut(),
             &bar,
             &mut writer,
         )
