@@ -705,7 +705,8 @@ impl<T: Real> Estimator<T> {
     }
     /// Hamilton quaternion `[w, x, y, z]` of the sensor→NED rotation.
     pub fn quaternion(&self) -> [T; 4] {
-        quat_from_euler(self.roll_rad(), self.pitch_rad(), self.yaw_rad())
+        let (roll, pitch) = crate::math::roll_pitch_from_down(&self.tilt.down());
+        quat_from_euler(roll, pitch, self.yaw_rad())
     }
     /// Unit down direction in the sensor frame, `x = Cᵀe3` (the tilt state).
     /// Independent of the sensor mounting: valid for any sensor frame.

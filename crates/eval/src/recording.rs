@@ -344,7 +344,9 @@ fn evaluate(
     let mut pitch = StatsAccumulator::new();
     let mut bias = [StatsAccumulator::new(); 3];
     let mut bias_norm = StatsAccumulator::new();
-    let mut bias_rows: Vec<(f64, f64)> = Vec::new();
+    // (reserved: growing a vector of every row copies it over and over)
+    let with_bias = est[0].bias_rad_s.is_some() && truth[0].bias_rad_s.is_some();
+    let mut bias_rows: Vec<(f64, f64)> = Vec::with_capacity(if with_bias { n } else { 0 });
 
     let mut cursor = 0usize;
     for (i, r) in truth.iter().enumerate() {
@@ -435,7 +437,8 @@ fn evaluate(
     let mut unwrapped = wrapped.clone();
     unwrap_in_place(&mut unwrapped);
     let mut heading = StatsAccumulator::new();
-    let (mut fit_t, mut fit_h) = (Vec::new(), Vec::new());
+    let rows = raw_heading.iter().filter(|h| h.is_finite()).count();
+    let (mut fit_t, mut fit_h) = (Vec::with_capacity(rows), Vec::with_capacity(rows));
     for i in (0..n).filter(|&i| s.scored[i] && raw_heading[i].is_finite()) {
         heading.push(wrapped[i].to_degrees());
         fit_t.push(truth[i].t_s / 60.0);

@@ -651,8 +651,7 @@ fn score(
         }
         Truth::Recording(loaded) => {
             let est = recording_est_samples(out);
-            let (m, series) = logs::score(loaded, &est, keep_series)?;
-            let c = logs::consistency(loaded, &est, &est_extras(out))?;
+            let (m, series, c) = logs::score(loaded, &est, &est_extras(out), keep_series)?;
             Ok((
                 commands::eval_record(&input.name, &m, &est, c),
                 None,

@@ -493,8 +493,7 @@ pub fn eval_loaded(
             (Vec::new(), samples, extras)
         }
     };
-    let (metrics, series) = logs::score(&loaded, &samples, keep_outputs)?;
-    let consistency = logs::consistency(&loaded, &samples, &extras)?;
+    let (metrics, series, consistency) = logs::score(&loaded, &samples, &extras, keep_outputs)?;
     Ok(Evaluated {
         loaded,
         out,

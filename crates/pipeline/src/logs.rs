@@ -4,7 +4,7 @@
 use crate::error::{bail, Result};
 use crate::replay::{self, EstOut, GnssIn, ImuIn, ReplaySummary};
 use anyhow::Context;
-use cascade_ahrs::{Estimator, Flags, Params, Vec3};
+use cascade_ahrs::{Estimator, Flags, Params};
 use cascade_ahrs_eval::{
     ConsistencyMetrics, ConsistencyOptions, EstExtra, EstSample, FaultWindow, Matching,
     RecordingMetrics, RecordingOptions, RecordingSeries, TruthRef,
@@ -481,9 +481,9 @@ pub fn estimate_samples(l: &Loaded, params: Params) -> Result<(Vec<EstSample>, V
         |t_s, e| {
             let f = e.flags();
             let down = e.down_sensor();
-            let (roll_rad, pitch_rad) = cascade_ahrs::math::roll_pitch_from_down(&Vec3(down));
+            // the angles of the down vector and their sigmas in one call
+            let ((roll_rad, pitch_rad), (sr, sp)) = e.roll_pitch_with_sigma_rad();
             heading_initialised.push(f.contains(Flags::HEADING_INITIALISED));
-            let (_, (sr, sp)) = e.roll_pitch_with_sigma_rad();
             let (m, sm) = e.mount_yaw_rad();
             extras.push(EstExtra {
                 sigma_rpy_rad: Some([sr, sp, e.yaw_sigma_rad()]),
@@ -526,29 +526,6 @@ pub fn est_extras(out: &[EstOut]) -> Vec<EstExtra> {
             mount_yaw_sigma_rad: Some(o.mount_yaw_sigma_rad),
         })
         .collect()
-}
-
-/// Consistency, fault-recovery and heading-validity metrics of an estimate against a
-/// loaded source's truth (same scoring rows as [`score`]).
-pub fn consistency(
-    l: &Loaded,
-    est: &[EstSample],
-    extra: &[EstExtra],
-) -> Result<ConsistencyMetrics> {
-    let Some(truth) = &l.truth else {
-        bail!("{}: no truth.csv to score against", l.name);
-    };
-    let opts = ConsistencyOptions {
-        frd_like: l.frd_like,
-        heading_absolute: est.iter().any(|e| e.gnss_used),
-        fault: l.fault,
-        true_mount_yaw_rad: l.true_mount_yaw_rad,
-        ..ConsistencyOptions::default()
-    };
-    Ok(
-        cascade_ahrs_eval::consistency_metrics(est, extra, &truth_refs(truth, &l.mount), &opts)
-            .with_context(|| format!("scoring the consistency of {}", l.name))?,
-    )
 }
 
 /// Estimator outputs in the evaluation form. When a GNSS course initialised the heading
@@ -658,20 +635,28 @@ pub fn truth_refs(rows: &[TruthRow], mount: &Mount) -> Vec<TruthRef> {
         .collect()
 }
 
-/// Score an estimate against a loaded source's truth; with `keep_series`, also the per-row
-/// error series (for plots).
+/// Score an estimate against a loaded source's truth: the accuracy metrics (with
+/// `keep_series`, also the per-row error series, for plots) and the consistency,
+/// fault-recovery and heading-validity metrics over the same scoring rows. The truth is
+/// put in the scoring form once for both.
 pub fn score(
     l: &Loaded,
     est: &[EstSample],
+    extra: &[EstExtra],
     keep_series: bool,
-) -> Result<(RecordingMetrics, Option<RecordingSeries>)> {
+) -> Result<(
+    RecordingMetrics,
+    Option<RecordingSeries>,
+    ConsistencyMetrics,
+)> {
     let Some(truth) = &l.truth else {
         bail!("{}: no truth.csv to score against", l.name);
     };
+    let heading_absolute = est.iter().any(|e| e.gnss_used);
     let opts = RecordingOptions {
         matching: l.matching,
         frd_like: l.frd_like,
-        heading_absolute: est.iter().any(|e| e.gnss_used),
+        heading_absolute,
         ..RecordingOptions::default()
     };
     let truth = truth_refs(truth, &l.mount);
@@ -680,7 +665,17 @@ pub fn score(
     } else {
         cascade_ahrs_eval::recording_metrics(est, &truth, &opts).map(|m| (m, None))
     };
-    Ok(scored.with_context(|| format!("scoring {}", l.name))?)
+    let (metrics, series) = scored.with_context(|| format!("scoring {}", l.name))?;
+    let copts = ConsistencyOptions {
+        frd_like: l.frd_like,
+        heading_absolute,
+        fault: l.fault,
+        true_mount_yaw_rad: l.true_mount_yaw_rad,
+        ..ConsistencyOptions::default()
+    };
+    let consistency = cascade_ahrs_eval::consistency_metrics(est, extra, &truth, &copts)
+        .with_context(|| format!("scoring the consistency of {}", l.name))?;
+    Ok((metrics, series, consistency))
 }
 
 #[cfg(test)]
