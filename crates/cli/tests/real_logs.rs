@@ -147,6 +147,48 @@ fn latency_on_the_real_flight() {
     assert!((0.2..0.4).contains(&l) && s > 0.0 && s < 0.05, "{v}");
 }
 
+/// GIVEN the real flight of apm-plane-testlog2 as an aircraft (`platform = "air"`), WHEN
+/// `eval` with the GNSS latency that `latency` finds (0.287 s) and without it, THEN the
+/// heading over the rows that claim it valid agrees with the autopilot within 6 deg with
+/// the latency and is better than without. (Before the matching estimated its unmodelled
+/// error, the same runs gave 59 deg and no valid heading at all.)
+#[test]
+fn latency_and_platform_give_the_heading_of_the_real_flight() {
+    let Some(d) = shared_data(
+        "latency_and_platform_give_the_heading_of_the_real_flight",
+        "apm-plane-testlog2",
+    ) else {
+        return;
+    };
+    let dir = tempfile::tempdir().unwrap_or_else(|e| panic!("{e}"));
+    let heading = |latency_s: f64| {
+        let params = dir.path().join(format!("air-{latency_s}.toml"));
+        std::fs::write(
+            &params,
+            format!("platform = \"air\"\ngnss_latency_s = {latency_s}\n"),
+        )
+        .unwrap_or_else(|e| panic!("{e}"));
+        let out = run_ok(
+            bin()
+                .arg("eval")
+                .arg("--json")
+                .arg("--params")
+                .arg(&params)
+                .arg(d.join("apm-plane-testlog2")),
+        );
+        let v: serde_json::Value =
+            serde_json::from_str(&out).unwrap_or_else(|e| panic!("{e}: {out}"));
+        let r = &v[0];
+        let valid = r["heading_valid_fraction"].as_f64().unwrap_or(0.0);
+        let h = r["yaw_rmse_valid_deg"].as_f64().unwrap_or(f64::INFINITY);
+        (h, valid, r.clone())
+    };
+    let (with, valid, r) = heading(0.287);
+    assert!(with <= 6.0 && valid > 0.5, "{r}");
+    let (without, _, r0) = heading(0.0);
+    assert!(with < without, "{with} vs {r0}");
+}
+
 /// `allan --json --params-out` on a static ULog segment: the keys, 3 axes each, a parameter
 /// file the estimator reads.
 #[test]

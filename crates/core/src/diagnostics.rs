@@ -155,4 +155,7 @@ pub struct Internals<T> {
     pub yaw_rate_rad_s: T,
     /// Residual z bias of the optional 2-state heading filter, rad/s.
     pub heading_bias_z_rad_s: T,
+    /// Acceleration-matching error variance beyond the modelled one (per axis), m²/s⁴:
+    /// estimated from the matchings' magnitude residuals, added to their noise.
+    pub accel_match_excess_m2_s4: T,
 }

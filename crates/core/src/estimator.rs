@@ -5,8 +5,8 @@ use crate::diagnostics::{Counters, Flags, Internals, HEADING_VALID_MAX_SIGMA_RAD
 use crate::gyro_bias::{FixContext, GyroBiasFilter, GyroBiasState, MotionInput};
 use crate::heading::{GnssOutcome, GnssReject, HeadingFilter, HeadingState};
 use crate::heading_aid::{HeadingAid, HeadingAidState, ImuContext};
-use crate::math::{nav_to_sensor, quat_from_euler, Vec3};
-use crate::params::{Coefficients, GyroInterpolation, ParamError, Params};
+use crate::math::{nav_to_sensor, quat_from_euler, wrap_pi, Vec3};
+use crate::params::{Coefficients, GyroInterpolation, ParamError, Params, Platform};
 use crate::real::Real;
 use crate::rest::{RestDetector, RestState};
 use crate::tilt::{TiltFilter, TiltState};
@@ -43,6 +43,64 @@ fn turn_accel<T: Real>(v: &Vec3<T>, yaw_rate: T, age: T) -> Vec3<T> {
     let (sn, cs) = (turn, T::ONE - T::HALF * turn * turn);
     let (vn, ve) = (cs * v.0[0] - sn * v.0[1], sn * v.0[0] + cs * v.0[1]);
     Vec3::new(-yaw_rate * ve, yaw_rate * vn, T::ZERO)
+}
+
+/// Fixes averaged by the power estimate of [`UnturnedAccel`] (5 s at 5 Hz).
+const UNTURNED_POWER_FIXES: u32 = 25;
+
+/// The horizontal GNSS acceleration that the turn term `ψ̇ e3 × v` does not explain, for the
+/// platforms whose kinematic acceleration is not mostly a turn (waves: surge and sway;
+/// aircraft: manoeuvres and gusts). Between consecutive fixes `j`, `k` the velocity is
+/// turned by the gyro heading change `Δχ` and the rest of the change is kept:
+/// `r = (v_k − Rz(Δχ) v_j)/Δt`. Its noise, `2σ_v²/Δt²` per axis, is that of a velocity
+/// difference (0.35 m/s² at 5 Hz for 0.05 m/s), so it is scaled by the Wiener gain
+/// `max(0, 1 − 2·2σ_v²/Δt² / mean |r|²)`, the mean square over the last
+/// [`UNTURNED_POWER_FIXES`] fixes: it passes wave and manoeuvre accelerations that stand out
+/// of the noise and little of the noise itself. Added to the turn term of the tilt's GNSS
+/// acceleration compensation.
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct UnturnedAccel<T> {
+    /// The gain-scaled acceleration of the last fix interval, NED (vertical 0), m/s².
+    pub accel_m_s2: Vec3<T>,
+    /// Mean square of the unscaled one, m²/s⁴.
+    pub mean_sq_m2_s4: T,
+    /// Fixes in that mean (up to [`UNTURNED_POWER_FIXES`]).
+    pub n: u32,
+    /// Gyro heading `χ` at the last fix, rad.
+    pub chi_prev_rad: T,
+}
+
+impl<T: Real> UnturnedAccel<T> {
+    fn new() -> Self {
+        UnturnedAccel {
+            accel_m_s2: Vec3::zero(),
+            mean_sq_m2_s4: T::ZERO,
+            n: 0,
+            chi_prev_rad: T::ZERO,
+        }
+    }
+
+    /// A fix `v` a time `dt` (s) after `vp`, gyro heading `chi` (rad) now; `noise` is the
+    /// per-axis variance of the velocity difference, m²/s⁴.
+    fn update(&mut self, v: &Vec3<T>, vp: &Vec3<T>, chi: T, dt: f64, noise: T) {
+        let (sn, cs) = wrap_pi(chi - self.chi_prev_rad).sin_cos();
+        let idt = T::from_f64(1.0 / dt);
+        let r = Vec3::new(
+            (v.0[0] - (cs * vp.0[0] - sn * vp.0[1])) * idt,
+            (v.0[1] - (sn * vp.0[0] + cs * vp.0[1])) * idt,
+            T::ZERO,
+        );
+        self.n = self.n.saturating_add(1);
+        let n = T::from_f64(f64::from(self.n.min(UNTURNED_POWER_FIXES)));
+        self.mean_sq_m2_s4 += (r.norm_sq() - self.mean_sq_m2_s4) / n;
+        let gain = if self.mean_sq_m2_s4 > T::ZERO {
+            (T::ONE - T::TWO * noise / self.mean_sq_m2_s4).max(T::ZERO)
+        } else {
+            T::ZERO
+        };
+        self.accel_m_s2 = r.scale(gain);
+    }
 }
 
 /// Everything the estimator remembers, as plain data (save/restore with
@@ -82,6 +140,8 @@ pub struct State<T> {
     pub last_gnss_motion_t_s: f64,
     /// Bound of the adaptive noise from the GNSS acceleration `(t_s, (m/s²)²)`.
     pub gnss_accel_cap: Option<(f64, T)>,
+    /// The GNSS acceleration the turn term does not explain (marine and air platforms).
+    pub gnss_unturned: UnturnedAccel<T>,
     /// The tilt was initialised or re-opened (gap, saturation) and no rest has
     /// confirmed it since.
     pub tilt_lost: bool,
@@ -122,6 +182,7 @@ pub struct Estimator<T: Real> {
     gnss_accel: Option<(f64, Vec3<T>)>,
     last_gnss_motion_t_s: f64,
     gnss_accel_cap: Option<(f64, T)>,
+    gnss_unturned: UnturnedAccel<T>,
     tilt_lost: bool,
     rest_anchored: bool,
     // heading aiding (extension, heading_aid.rs)
@@ -155,6 +216,7 @@ impl<T: Real> Estimator<T> {
             gnss_accel: None,
             last_gnss_motion_t_s: f64::NEG_INFINITY,
             gnss_accel_cap: None,
+            gnss_unturned: UnturnedAccel::new(),
             tilt_lost: false,
             rest_anchored: false,
             aid: HeadingAid::new(&params),
@@ -180,6 +242,7 @@ impl<T: Real> Estimator<T> {
         self.gnss_accel = None;
         self.last_gnss_motion_t_s = f64::NEG_INFINITY;
         self.gnss_accel_cap = None;
+        self.gnss_unturned = UnturnedAccel::new();
         self.tilt_lost = false;
         self.rest_anchored = false;
         self.aid = HeadingAid::new(&self.params);
@@ -357,11 +420,13 @@ impl<T: Real> Estimator<T> {
         let y_tilt = match self.gnss_accel {
             Some((_, an)) if compensated => {
                 let an = match self.gnss_prev {
-                    Some((tv, v)) if p.gnss_accel_turn_rate => turn_accel(
-                        &v,
-                        self.heading.state().yaw_rate_rad_s,
-                        T::from_f64(t_s - tv),
-                    ),
+                    Some((tv, v)) if p.gnss_accel_turn_rate => {
+                        turn_accel(
+                            &v,
+                            self.heading.state().yaw_rate_rad_s,
+                            T::from_f64(t_s - tv),
+                        ) + self.gnss_unturned.accel_m_s2
+                    }
                     _ => an,
                 };
                 y + nav_to_sensor(&self.tilt.down(), self.heading.yaw(), &an)
@@ -620,9 +685,14 @@ impl<T: Real> Estimator<T> {
                     let cap = a.norm_sq().max(last) * T::from_f64(1.0 / 3.0) + noise;
                     self.gnss_accel_cap = Some((t_s, cap));
                     self.gnss_accel = Some((t_s, a));
+                    if self.params.platform != Platform::Ground {
+                        let chi = self.aid.state().now.chi_rad;
+                        self.gnss_unturned.update(&v, &vp, chi, dt, noise);
+                    }
                 }
             }
             self.gnss_prev = Some((t_s, v));
+            self.gnss_unturned.chi_prev_rad = self.aid.state().now.chi_rad;
         }
         let mut flags = self.flags;
         if self.initialised && in_order && valid {
@@ -760,6 +830,7 @@ impl<T: Real> Estimator<T> {
             heading_innovation_var_rad2: hs.innovation_var_rad2,
             yaw_rate_rad_s: hs.yaw_rate_rad_s,
             heading_bias_z_rad_s: hs.bias_z_rad_s,
+            accel_match_excess_m2_s4: self.aid.state().match_excess_var.max(T::ZERO),
         }
     }
     /// Covariance of the tilt state `P1` (row-major).
@@ -795,6 +866,7 @@ impl<T: Real> Estimator<T> {
             gnss_accel: self.gnss_accel,
             last_gnss_motion_t_s: self.last_gnss_motion_t_s,
             gnss_accel_cap: self.gnss_accel_cap,
+            gnss_unturned: self.gnss_unturned,
             tilt_lost: self.tilt_lost,
             rest_anchored: self.rest_anchored,
             heading_aid: *self.aid.state(),
@@ -819,6 +891,7 @@ impl<T: Real> Estimator<T> {
         self.gnss_accel = s.gnss_accel;
         self.last_gnss_motion_t_s = s.last_gnss_motion_t_s;
         self.gnss_accel_cap = s.gnss_accel_cap;
+        self.gnss_unturned = s.gnss_unturned;
         self.tilt_lost = s.tilt_lost;
         self.rest_anchored = s.rest_anchored;
         self.aid.set_state(s.heading_aid);
@@ -828,6 +901,41 @@ impl<T: Real> Estimator<T> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// A velocity that only turns (by the gyro's heading change) has nothing unturned; a
+    /// speed change far above the velocity noise passes almost whole; velocity noise alone
+    /// is scaled away.
+    #[test]
+    fn unturned_acceleration_keeps_what_no_turn_explains() {
+        let noise = 2.0 * 0.05f64.powi(2) / 0.04; // 2 σ_v²/Δt², σ_v 0.05 m/s, Δt 0.2 s
+        let mut u = UnturnedAccel::<f64>::new();
+        let (mut chi, mut v) = (0.0f64, Vec3::new(10.0, 0.0, 0.0));
+        for _ in 0..30 {
+            let vp = v;
+            u.chi_prev_rad = chi;
+            chi += 0.02; // 0.1 rad/s turn
+            v = Vec3::new(10.0 * chi.cos(), 10.0 * chi.sin(), 0.0);
+            u.update(&v, &vp, chi, 0.2, noise);
+            assert!(u.accel_m_s2.norm() < 1e-9, "{:?}", u.accel_m_s2);
+        }
+        // then a surge of 2 m/s² along the track: about 2 m/s² kept
+        for _ in 0..30 {
+            let vp = v;
+            u.chi_prev_rad = chi;
+            v = v.scale((v.norm() + 0.4) / v.norm());
+            u.update(&v, &vp, chi, 0.2, noise);
+        }
+        let a = u.accel_m_s2.norm();
+        assert!(a > 1.8 && a < 2.0, "{a}");
+        // velocity noise alone (±0.05 m/s alternating): scaled to almost nothing
+        let mut w = UnturnedAccel::<f64>::new();
+        for k in 0..60 {
+            let e = if k % 2 == 0 { 0.05 } else { -0.05 };
+            let (vp, v) = (Vec3::new(10.0 - e, 0.0, 0.0), Vec3::new(10.0 + e, 0.0, 0.0));
+            w.update(&v, &vp, 0.0, 0.2, noise);
+        }
+        assert!(w.accel_m_s2.norm() < 0.05, "{:?}", w.accel_m_s2);
+    }
     use crate::math::dcm_from_euler;
 
     #[test]

@@ -14,7 +14,9 @@
 //!   tilt and averaged in a frame that turns with the gyro heading `χ`. With
 //!   `ψ(t) = χ(t) + δ`, `δ = atan2(Δv_e, Δv_n) − atan2(F̄_y, F̄_x)` and `ψ_k = χ_k + δ`,
 //!   independent of crab or sideslip, variance `σ_a²/|a|² + σ_f²/|f̄|²`,
-//!   `σ_a = √2 σ_v/Δt`, `σ_f² = g² σ_tilt² + floor²`;
+//!   `σ_a = √2 σ_v/Δt`, `σ_f² = g² σ_tilt² + floor² + excess`, where the excess is the
+//!   mean square of `|a| − |f̄|` beyond the modelled variance over the last
+//!   [`MATCH_EXCESS_N`] intervals (covariance matching: what the model leaves out);
 //! * a **course-to-heading offset** `m = ψ − course` (the mount yaw of a ground vehicle,
 //!   leeway, crab) observed by `ψ_AM − course`, a random walk per [`Platform`], with a
 //!   covariance-matching inflation when the offset changes faster than that;
@@ -48,6 +50,9 @@ const MATCH_GATE_SIGMA: f64 = 4.0;
 const MATCH_MAX_SIGMA_RAD: f64 = 30.0 * core::f64::consts::PI / 180.0;
 /// Only matchings better than this (1σ, rad) initialise or re-initialise the heading.
 const MATCH_INIT_MAX_SIGMA_RAD: f64 = 5.0 * core::f64::consts::PI / 180.0;
+/// Matching intervals averaged by the estimate of the matching's unmodelled error
+/// variance (about 30 s at the default interval: it follows a change of the motion).
+pub const MATCH_EXCESS_N: u32 = 30;
 /// A known offset is not believed better than this, rad (0.1°).
 const MIN_OFFSET_SIGMA_RAD: f64 = 0.1 * core::f64::consts::PI / 180.0;
 
@@ -135,6 +140,11 @@ pub struct HeadingAidState<T> {
     pub offset_outliers: usize,
     /// `Rz(χ) f_L,h` of the last IMU sample, m/s² (trapezoidal integration).
     pub last_force_m_s2: [T; 2],
+    /// Acceleration-matching error variance beyond the modelled one, per axis, m²/s⁴
+    /// (covariance matching, see [`HeadingAid::on_fix`]); added to `σ_f²`.
+    pub match_excess_var: T,
+    /// Magnitude residuals averaged in it so far (up to [`MATCH_EXCESS_N`]).
+    pub match_excess_n: u32,
 }
 
 /// What the IMU side says at a fix.
@@ -207,6 +217,8 @@ impl<T: Real> HeadingAid<T> {
                 last_force_m_s2: [T::ZERO; 2],
                 offset_applied: p.mount_yaw_deg != 0.0,
                 offset_outliers: 0,
+                match_excess_var: T::ZERO,
+                match_excess_n: 0,
             },
             prior_rad: T::from_f64(wrap_pi(p.mount_yaw_deg * d)),
             floor_var: T::from_f64(p.accel_match_noise_m_s2 * p.accel_match_noise_m_s2),
@@ -372,7 +384,8 @@ impl<T: Real> HeadingAid<T> {
             (hk.force_int_m_s[1] - hj.force_int_m_s[1]) * idt,
         ];
         let var_a = T::TWO * vel_var * idt * idt; // σ_a² = 2σ_v²/Δt²
-        let floor = self.floor_var;
+                                                  // the configured floor plus the error the residuals showed beyond the model
+        let floor = self.floor_var + self.state.match_excess_var.max(T::ZERO);
         let var_f = c.g * c.g * tilt_var + floor;
         Some((a, fbar, var_a, var_f, hk.chi_rad))
     }
@@ -446,7 +459,23 @@ impl<T: Real> HeadingAid<T> {
                 let an = a[0].hypot(a[1]);
                 let fnorm = fbar[0].hypot(fbar[1]);
                 let sig = (var_a + var_f).sqrt();
-                let min_a = T::from_f64(p.accel_match_min_m_s2).max(T::from_f64(3.0) * sig);
+                // The model's errors (GNSS velocity noise, tilt) leave out what the sensors
+                // and the platform add (lever arm, scale factor, vibration, timing): the
+                // difference of the two magnitudes, which needs no heading, measures all
+                // of them. Its mean square beyond the modelled variance is the excess
+                // (covariance matching, one axis of an isotropic error), added to σ_f².
+                let excess = self.state.match_excess_var.max(T::ZERO);
+                let sig_model = (var_a + var_f - excess).max(T::ZERO).sqrt();
+                // an acceleration is there when it stands out of the sensors' own noise
+                let min_a = T::from_f64(p.accel_match_min_m_s2).max(T::from_f64(3.0) * sig_model);
+                if an >= min_a || fnorm >= min_a {
+                    let s = &mut self.state;
+                    let d = an - fnorm;
+                    let sample = d * d - (var_a + var_f - excess);
+                    s.match_excess_n = s.match_excess_n.saturating_add(1);
+                    let n = s.match_excess_n.min(MATCH_EXCESS_N);
+                    s.match_excess_var += (sample - s.match_excess_var) / T::from_f64(f64::from(n));
+                }
                 // the IMU must see the acceleration the GNSS reports (not a velocity jump)
                 let agree = (an - fnorm).abs() <= T::from_f64(3.0) * sig + T::from_f64(0.1) * an;
                 let r_ok = |r: T| r <= T::from_f64(MATCH_MAX_SIGMA_RAD * MATCH_MAX_SIGMA_RAD);
@@ -714,6 +743,65 @@ mod tests {
         // an agreeing matching is an ordinary update
         aid.apply_match(&p, &c, &mut h, 1.51, r);
         assert_eq!(aid.state().match_updates, 1);
+    }
+
+    /// A level drive north with surges of ±1.5 m/s² (2 s each), IMU at 100 Hz, fixes at
+    /// 5 Hz. `gnss_error` scales the GNSS acceleration (the IMU's specific force is the
+    /// truth). Returns the excess estimate and the matching updates.
+    fn drive_with_gnss_error(gnss_error: f64) -> (f64, u64) {
+        let p = Params::default();
+        let c = p
+            .coefficients::<f64>(0.01)
+            .unwrap_or_else(|e| panic!("{e}"));
+        let mut h = HeadingFilter::new(&c);
+        h.initialise_at(0.0, 1e-4);
+        let mut aid = HeadingAid::<f64>::new(&p);
+        let down = Vec3::new(0.0, 0.0, 1.0);
+        let imu = ImuContext {
+            at_rest: false,
+            still_s: 0.0,
+            tilt_var: 1e-6,
+        };
+        let (mut v_true, mut v_gnss) = (10.0, 10.0);
+        for k in 0..12_000 {
+            let t = k as f64 * 0.01;
+            let a = if (t / 2.0) as u64 % 2 == 0 { 1.5 } else { -1.5 };
+            aid.imu_step(t, 0.0, 0.01, &down, &Vec3::new(a, 0.0, -9.8));
+            v_true += a * 0.01;
+            // an error that changes sign every 1.3 s: as often too large as too small
+            let e = if (t / 1.3) as u64 % 2 == 0 {
+                gnss_error
+            } else {
+                -gnss_error
+            };
+            v_gnss += a * (1.0 + e) * 0.01;
+            if k % 20 == 0 && k > 0 {
+                let v = Vec3::new(v_gnss, 0.0, 0.0);
+                let _ = aid.on_fix(&p, &c, &mut h, t, &v, None, &imu);
+            }
+        }
+        assert!((v_true - 10.0).abs() < 1.0);
+        (aid.state().match_excess_var, aid.state().match_updates)
+    }
+
+    /// GIVEN matchings whose magnitudes agree within the modelled noise, THEN no excess;
+    /// GIVEN a GNSS acceleration 30 % off the IMU's (an error the model leaves out), THEN
+    /// the excess estimates it (about (0.3 · 1.5)² per axis) and the matching, weaker,
+    /// is still used: the excess does not raise the detection threshold.
+    #[test]
+    fn the_excess_measures_what_the_model_leaves_out() {
+        let (clean, n_clean) = drive_with_gnss_error(0.0);
+        assert!(clean < 0.005, "{clean}"); // (negative: less than modelled; used as 0)
+        let (noisy, n_noisy) = drive_with_gnss_error(0.3);
+        let expected = (0.3f64 * 1.5).powi(2);
+        assert!(
+            noisy > 0.3 * expected && noisy < 2.0 * expected,
+            "{noisy} vs {expected}"
+        );
+        assert!(
+            n_clean > 100 && n_noisy > n_clean / 2,
+            "{n_clean} {n_noisy}"
+        );
     }
 
     #[test]

@@ -68,7 +68,7 @@ pub mod rest;
 pub mod tilt;
 
 pub use diagnostics::{Counters, Flags, Internals};
-pub use estimator::{Estimator, State};
+pub use estimator::{Estimator, State, UnturnedAccel};
 pub use heading::{GnssOutcome, GnssReject};
 pub use math::{Mat3, Vec3};
 pub use params::{

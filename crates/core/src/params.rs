@@ -122,10 +122,13 @@ pub enum Platform {
     /// (default).
     Ground,
     /// Vessel: leeway and current put the course a few degrees off the heading, slowly
-    /// changing.
+    /// changing. Waves accelerate it in surge and sway: the tilt's GNSS acceleration
+    /// compensation adds what the turn term does not explain
+    /// ([`crate::estimator::UnturnedAccel`]).
     Marine,
     /// Aircraft: wind crab and sideslip, changing with every turn; the course is a weak
     /// heading measurement after initialisation, acceleration matching does the work.
+    /// Manoeuvres are not only turns: the compensation adds the rest, as for `Marine`.
     Air,
 }
 
@@ -390,7 +393,8 @@ pub struct Params {
     /// heading rate and the last GNSS velocity turned to the present, instead of the
     /// difference of consecutive GNSS velocities, which lags a turn's onset and end by a
     /// fix interval and carries the velocity noise; along-track and vertical accelerations
-    /// are left to the adaptive noise. Default true (Paper: false).
+    /// are left to the adaptive noise (on the ground; for `platform` marine and air the
+    /// noise-weighted rest of the velocity change is added). Default true (Paper: false).
     pub gnss_accel_turn_rate: bool,
     /// Use the 2-state heading filter `[ψ, b_z]` (§6): the GNSS course also estimates
     /// the residual z-gyro bias. Default false, as the specification: with rest detection

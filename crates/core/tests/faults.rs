@@ -248,6 +248,43 @@ fn gnss_acceleration_bounds_the_adaptive_noise_on_waves() {
     assert!(capped < 0.6 * free, "{capped} {free}");
 }
 
+/// GIVEN 30 min of wave motion (seeds 1–3), whose surge and sway accelerations are no turn,
+/// WHEN the unit is declared a vessel (`platform = "marine"`), so that the tilt's GNSS
+/// acceleration compensation adds the velocity change the gyro's turn does not explain
+/// (noise-weighted),
+/// THEN the inclination RMSE drops on every seed (1.31/1.44/1.46° with `ground`; VQF on the
+/// same runs 1.16/1.14/1.16°) to below 1.3°, and below 1° on average.
+#[test]
+fn the_marine_platform_compensates_wave_accelerations() {
+    let mut sum = 0.0;
+    for seed in 1..=3 {
+        let run = simulate(&SimConfig::new(
+            Scenario::Ship,
+            Scenario::Ship.default_profile(),
+            seed,
+        ));
+        let rms = |p: Params| {
+            let s = run_series(&run, p);
+            (s.err_deg.iter().map(|e| e * e).sum::<f64>() / s.err_deg.len() as f64).sqrt()
+        };
+        let ground = common::params_for(&run, Mode::Recommended);
+        let marine = rms(Params {
+            platform: cascade_ahrs::Platform::Marine,
+            ..ground
+        });
+        let ground = rms(ground);
+        println!(
+            "ship seed {seed}: inclination RMSE marine {marine:.3} deg, ground {ground:.3} deg"
+        );
+        assert!(
+            marine < 1.3 && marine < 0.9 * ground,
+            "seed {seed}: {marine} {ground}"
+        );
+        sum += marine;
+    }
+    assert!(sum / 3.0 < 1.0, "{}", sum / 3.0);
+}
+
 /// GIVEN 30 min of wave motion (acceleration detected on almost every sample, so no quiet
 /// bias window opens) with a 0.3–0.5 °/s turn-on bias on x and y,
 /// WHEN the cascade runs with its motion bias windows (`bias_motion_window_s` = 10 s),

@@ -204,7 +204,7 @@ fn entries() -> Vec<Entry> {
         bool_entry!(heading_bias_state, "2-state heading filter [psi, b_z] (section 6)"),
         f64_entry!(heading_bias_init_sigma_rad_s, "initial 1-sigma of the heading filter's z bias [rad/s]"),
         f64_entry!(heading_bias_random_walk_rad_s_sqrt_s, "random walk of the heading filter's z bias [rad/s/sqrt(s)]"),
-        enum_entry!(platform, "what carries the unit: course-to-heading error model (ground: mount yaw + 0.2 deg slip, marine: 2 deg, air: 5 deg, crab changes in turns)", Platform { "ground" => Ground, "marine" => Marine, "air" => Air }),
+        enum_entry!(platform, "what carries the unit: course-to-heading error model (ground: mount yaw + 0.2 deg slip, marine: 2 deg, air: 5 deg, crab changes in turns); marine and air also compensate the non-turn GNSS acceleration", Platform { "ground" => Ground, "marine" => Marine, "air" => Air }),
         f64_entry!(gnss_latency_s, "GNSS velocity latency [s]: a fix describes t - latency; 0..1 (cascade-ahrs latency estimates it)"),
         bool_entry!(heading_rest_gate, "no course while the IMU is at rest (nor still for 0.5 s before the heading is known)"),
         Entry {
