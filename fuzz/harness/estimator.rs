@@ -8,7 +8,8 @@
 //!   nominal sample period;
 //! * then one byte per `f64` parameter (keep, scale by 10^±4, a special value, or —
 //!   with one more byte — any magnitude from the subnormals to `f64::MAX`), one per
-//!   enum/bool/count parameter;
+//!   enum/bool/count parameter; the parameters added later follow in an extension block
+//!   read only when bit 7 of the second switch byte is set (see `extension`);
 //! * then records: a tag byte (IMU or GNSS, time step and value scales), then the
 //!   values as little-endian `i16`s.
 
@@ -16,7 +17,8 @@
 
 use cascade_ahrs::{
     AccelLowpass, BiasNoiseModel, BiasUpdate, DetectorThreshold, Estimator, Flags,
-    GyroInterpolation, KaRule, Params, Real, TiltPropagation, WindowPropagation, YawRateSource,
+    GyroInterpolation, KaRule, Params, Platform, Real, TiltPropagation, WindowPropagation,
+    YawRateSource,
 };
 
 /// Reads bytes, giving zeros past the end.
@@ -226,7 +228,52 @@ pub fn params_from(bytes: &mut Bytes<'_>, paper: bool) -> Params {
     if e & 64 != 0 {
         p.innovation_average_samples = usize::from(bytes.u8() % 20);
     }
+    if e & 128 != 0 {
+        extension(bytes, &mut p);
+    }
     p
+}
+
+/// The parameters added after the first layout (issues 10, 12, 16), read only when bit 7
+/// of the second switch byte is set, so that the committed inputs (which left that bit
+/// clear) keep their meaning: one byte of switches (bits 0–5 flip a boolean, bits 6–7
+/// pick the platform: keep, marine, air, ground), then one byte per `f64` parameter as
+/// above and one for `heading_init_fixes`.
+fn extension(bytes: &mut Bytes<'_>, p: &mut Params) {
+    let b = bytes.u8();
+    let flip = |k: u8| b & (1 << k) != 0;
+    macro_rules! flips {
+        ($($k:literal => $f:ident),* $(,)?) => { $( if flip($k) { p.$f = !p.$f; } )* };
+    }
+    flips!(
+        0 => tilt_gnss_window,
+        1 => adaptive_noise_gnss_floor,
+        2 => adaptive_noise_gnss_cap,
+        3 => tilt_bias_drift,
+        4 => heading_rest_gate,
+        5 => accel_match,
+    );
+    p.platform = match b >> 6 {
+        0 => p.platform,
+        1 => Platform::Marine,
+        2 => Platform::Air,
+        _ => Platform::Ground,
+    };
+    macro_rules! f64_fields {
+        ($($f:ident),* $(,)?) => { $( { let b = bytes.u8(); p.$f = perturb(p.$f, b, bytes); } )* };
+    }
+    f64_fields!(
+        accel_vibration_lowpass_s,
+        bias_motion_window_s,
+        bias_gnss_window_s,
+        gnss_latency_s,
+        accel_match_interval_s,
+        accel_match_min_m_s2,
+        accel_match_noise_m_s2,
+        mount_yaw_deg,
+        mount_yaw_sigma_deg,
+    );
+    p.heading_init_fixes = usize::from(bytes.u8() % 20);
 }
 
 /// A sample value: `raw` scaled by one of eight scales, or a special value.

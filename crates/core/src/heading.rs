@@ -312,9 +312,14 @@ impl<T: Real> HeadingFilter<T> {
             let a = (T::ONE - k0) * (T::ONE - k0) * p0[0][0] + k0 * k0 * r;
             let b = (T::ONE - k0) * (p0[0][1] - k1 * p0[0][0]) + k0 * k1 * r;
             let d = p0[1][1] - T::TWO * k1 * p0[0][1] + k1 * k1 * p0[0][0] + k1 * k1 * r;
-            s.cov = [[a, b], [b, d.max(T::from_f64(1e-20))]];
+            s.cov = [
+                [a.max(T::from_f64(YAW_VAR_FLOOR)), b],
+                [b, d.max(T::from_f64(1e-20))],
+            ];
         } else {
-            s.cov[0][0] = (T::ONE - k0) * p0[0][0];
+            // a measurement far surer than the state rounds 1 − k to 0: the floor keeps a
+            // positive variance (found by fuzzing: a 1e-9 m/s velocity noise)
+            s.cov[0][0] = ((T::ONE - k0) * p0[0][0]).max(T::from_f64(YAW_VAR_FLOOR));
         }
         s.innovation_rad = nu;
         s.innovation_var_rad2 = sv;
@@ -325,7 +330,7 @@ impl<T: Real> HeadingFilter<T> {
     pub fn initialise_at(&mut self, meas: T, var: T) {
         let s = &mut self.state;
         s.yaw_rad = wrap_pi(meas);
-        s.cov[0][0] = var.min(T::PI * T::PI);
+        s.cov[0][0] = var.min(T::PI * T::PI).max(T::from_f64(YAW_VAR_FLOOR));
         s.cov[0][1] = T::ZERO;
         s.cov[1][0] = T::ZERO;
         s.initialised = true;
@@ -333,6 +338,10 @@ impl<T: Real> HeadingFilter<T> {
         s.innovation_var_rad2 = T::ZERO;
     }
 }
+
+/// Smallest heading variance, rad² ((1e-9 rad)², far below any measurement's): keeps σ
+/// positive after an update by a measurement whose variance rounds the gain to 1.
+const YAW_VAR_FLOOR: f64 = 1e-18;
 
 /// Cap the yaw variance at π² (a heading unknown to within a turn), scaling the yaw–bias
 /// covariance with it: capping the variance alone let the 2-state covariance become

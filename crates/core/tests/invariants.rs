@@ -229,6 +229,31 @@ fn clamped_regressions_are_rejected_by_validation() {
     }
 }
 
+/// The seeds `seed-drive-turn-marine` and `-air` (the drive of `seed-drive-turn` with the
+/// parameter extension block) decode to those platforms, are accepted, and run with GNSS:
+/// the fuzzers start from inputs that reach the marine/air compensation.
+#[test]
+fn platform_seeds_reach_the_marine_and_air_paths() {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../fuzz/corpus/estimator_f64");
+    for (name, platform) in [
+        ("seed-drive-turn-marine", cascade_ahrs::Platform::Marine),
+        ("seed-drive-turn-air", cascade_ahrs::Platform::Air),
+    ] {
+        let data = std::fs::read(dir.join(name)).unwrap_or_default();
+        let head = data.first().copied().unwrap_or(0);
+        let p = harness::params_from(
+            &mut harness::Bytes::new(data.get(1..).unwrap_or(&[])),
+            head & 1 != 0,
+        );
+        assert_eq!(p.platform, platform, "{name}");
+        let s = harness::run::<f64>(&data).unwrap_or_else(|m| panic!("{name}: {m}"));
+        assert!(
+            s.is_some_and(|s| s.imu > 100 && s.gnss > 0),
+            "{name}: {s:?}"
+        );
+    }
+}
+
 proptest! {
     // Parameters are drawn over their whole range and most draws are rejected: allow
     // many rejections so that every case runs on accepted parameters.
