@@ -149,9 +149,10 @@ fn latency_on_the_real_flight() {
 
 /// GIVEN the real flight of apm-plane-testlog2 as an aircraft (`platform = "air"`), WHEN
 /// `eval` with the GNSS latency that `latency` finds (0.287 s) and without it, THEN the
-/// heading over the rows that claim it valid agrees with the autopilot within 6 deg with
-/// the latency and is better than without. (Before the matching estimated its unmodelled
-/// error, the same runs gave 59 deg and no valid heading at all.)
+/// heading over the rows that claim it valid agrees with the autopilot within 5 deg (the
+/// issue's bound; 4.79 deg) with the latency and is better than without (12.8 deg).
+/// (Before the matching estimated its unmodelled error and the aircraft's compensation
+/// took the acceleration no turn explains, the same runs gave 59 deg and no valid heading.)
 #[test]
 fn latency_and_platform_give_the_heading_of_the_real_flight() {
     let Some(d) = shared_data(
@@ -184,7 +185,7 @@ fn latency_and_platform_give_the_heading_of_the_real_flight() {
         (h, valid, r.clone())
     };
     let (with, valid, r) = heading(0.287);
-    assert!(with <= 6.0 && valid > 0.5, "{r}");
+    assert!(with <= 5.0 && valid > 0.5, "{r}");
     let (without, _, r0) = heading(0.0);
     assert!(with < without, "{with} vs {r0}");
 }

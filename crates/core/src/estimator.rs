@@ -420,11 +420,13 @@ impl<T: Real> Estimator<T> {
         let y_tilt = match self.gnss_accel {
             Some((_, an)) if compensated => {
                 let an = match self.gnss_prev {
+                    // the velocity is that of `gnss_latency_s` before its stamp: turned
+                    // over that age too
                     Some((tv, v)) if p.gnss_accel_turn_rate => {
                         turn_accel(
                             &v,
                             self.heading.state().yaw_rate_rad_s,
-                            T::from_f64(t_s - tv),
+                            T::from_f64(t_s - tv + p.gnss_latency_s),
                         ) + self.gnss_unturned.accel_m_s2
                     }
                     _ => an,
@@ -479,7 +481,7 @@ impl<T: Real> Estimator<T> {
                         an - turn_accel(
                             &v,
                             self.heading.state().yaw_rate_rad_s,
-                            T::from_f64(t_s - tv),
+                            T::from_f64(t_s - tv + p.gnss_latency_s),
                         )
                     }
                     (true, _) => Vec3::zero(),
@@ -663,7 +665,9 @@ impl<T: Real> Estimator<T> {
         };
         // a fix newer than the last valid one (the mean windows' halves end at fixes)
         let in_order = self.gnss_prev.map_or(true, |(tp, _)| t_s > tp);
-        if valid {
+        // An older fix must not become the previous one: a fix stamped −1.8e308 s made the
+        // turn term's age overflow to NaN (found by fuzzing).
+        if valid && in_order {
             let still = T::from_f64(GNSS_REST_MAX_SPEED_M_S);
             if v.norm_sq() > still * still {
                 self.last_gnss_motion_t_s = t_s;

@@ -723,15 +723,27 @@ fn count_agreeing<T: Real>(count: &mut usize, reference: &mut T, value: T, tol: 
 mod tests {
     use super::*;
 
-    #[test]
-    fn consecutive_precise_disagreements_reinitialise() {
+    /// Default parameters at 100 Hz, a heading filter initialised at 0 (σ 0.57°) and a
+    /// fresh aid.
+    fn setup() -> (
+        Params,
+        Coefficients<f64>,
+        HeadingFilter<f64>,
+        HeadingAid<f64>,
+    ) {
         let p = Params::default();
         let c = p
             .coefficients::<f64>(0.01)
             .unwrap_or_else(|e| panic!("{e}"));
         let mut h = HeadingFilter::new(&c);
         h.initialise_at(0.0, 1e-4);
-        let mut aid = HeadingAid::<f64>::new(&p);
+        let aid = HeadingAid::<f64>::new(&p);
+        (p, c, h, aid)
+    }
+
+    #[test]
+    fn consecutive_precise_disagreements_reinitialise() {
+        let (p, c, mut h, mut aid) = setup();
         let r = 2f64.to_radians().powi(2);
         for k in 0..p.heading_init_fixes {
             aid.apply_match(&p, &c, &mut h, 1.5, r);
@@ -749,13 +761,7 @@ mod tests {
     /// 5 Hz. `gnss_error` scales the GNSS acceleration (the IMU's specific force is the
     /// truth). Returns the excess estimate and the matching updates.
     fn drive_with_gnss_error(gnss_error: f64) -> (f64, u64) {
-        let p = Params::default();
-        let c = p
-            .coefficients::<f64>(0.01)
-            .unwrap_or_else(|e| panic!("{e}"));
-        let mut h = HeadingFilter::new(&c);
-        h.initialise_at(0.0, 1e-4);
-        let mut aid = HeadingAid::<f64>::new(&p);
+        let (p, c, mut h, mut aid) = setup();
         let down = Vec3::new(0.0, 0.0, 1.0);
         let imu = ImuContext {
             at_rest: false,

@@ -23,6 +23,8 @@ struct Trace {
     valid: Vec<bool>,
     sigma: Vec<f64>,
     mount: Vec<(f64, f64)>,
+    /// Inclination error, rad.
+    incl: Vec<f64>,
     reinits: u64,
     matches: u64,
 }
@@ -37,6 +39,7 @@ fn trace_with(run: &SimRun, p: Params, mut hook: impl FnMut(f64, &mut Estimator<
         valid: vec![],
         sigma: vec![],
         mount: vec![],
+        incl: vec![],
         reinits: 0,
         matches: 0,
     };
@@ -56,6 +59,12 @@ fn trace_with(run: &SimRun, p: Params, mut hook: impl FnMut(f64, &mut Estimator<
         tr.valid.push(f.contains(Flags::HEADING_VALID));
         tr.sigma.push(est.yaw_sigma_rad());
         tr.mount.push(est.mount_yaw_rad());
+        let down = cascade_ahrs::math::dcm_from_quat(&truth.q_wxyz).row(2);
+        let cos = cascade_ahrs::Vec3(est.down_sensor())
+            .normalized()
+            .dot(&down)
+            .clamp(-1.0, 1.0);
+        tr.incl.push(cos.acos());
     }
     tr.reinits = est.counters().heading_reinits;
     tr.matches = est.counters().accel_match_updates;
@@ -311,6 +320,40 @@ fn latency_parameter_compensates_a_late_receiver() {
     let without = rms_valid_deg(&trace(&run, base), 0.0);
     assert!(with < 1.0, "{with}");
     assert!(with < without, "{with} vs {without}");
+}
+
+/// RMS inclination error over the run, deg.
+fn rms_incl_deg(tr: &Trace) -> f64 {
+    (tr.incl.iter().map(|e| e * e).sum::<f64>() / tr.incl.len() as f64)
+        .sqrt()
+        .to_degrees()
+}
+
+#[test]
+fn a_late_receiver_told_costs_a_car_nothing() {
+    // GIVEN S2 and the vehicle scenario (ground, no crab) with a receiver 0.3 s late
+    for scenario in [Scenario::S2, Scenario::Vehicle] {
+        let run = sim(scenario, 0.0, |c| c.gnss_latency_s = 0.3);
+        let base = common::params_for(&run, Mode::Recommended);
+        // WHEN the latency is told to the estimator
+        let told = trace(
+            &run,
+            Params {
+                gnss_latency_s: 0.3,
+                ..base
+            },
+        );
+        // THEN inclination and heading are as without latency (S2 0.043° / 0.046°, V
+        // 0.027° / 0.067°): the turn term of the tilt's GNSS compensation turns the
+        // velocity over its age including the latency (without that: S2 0.48° / 1.55°,
+        // worse than not telling it, 0.35° / 1.16°)
+        let (incl, heading) = (rms_incl_deg(&told), rms_valid_deg(&told, 0.0));
+        println!("{scenario:?} with a 0.3 s latency told: inclination {incl:.3} deg, heading {heading:.3} deg");
+        assert!(
+            incl < 0.07 && heading < 0.1,
+            "{scenario:?}: {incl} {heading}"
+        );
+    }
 }
 
 #[test]
