@@ -482,7 +482,7 @@ impl<T: Real> Estimator<T> {
                             &v,
                             self.heading.state().yaw_rate_rad_s,
                             T::from_f64(t_s - tv + p.gnss_latency_s),
-                        )
+                        ) - self.gnss_unturned.accel_m_s2
                     }
                     (true, _) => Vec3::zero(),
                     (false, _) => an,
@@ -905,6 +905,7 @@ impl<T: Real> Estimator<T> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::math::dcm_from_euler;
 
     /// A velocity that only turns (by the gyro's heading change) has nothing unturned; a
     /// speed change far above the velocity noise passes almost whole; velocity noise alone
@@ -940,7 +941,6 @@ mod tests {
         }
         assert!(w.accel_m_s2.norm() < 0.05, "{:?}", w.accel_m_s2);
     }
-    use crate::math::dcm_from_euler;
 
     #[test]
     fn nav_to_sensor_is_the_transposed_dcm() {

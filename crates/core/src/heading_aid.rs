@@ -383,8 +383,9 @@ impl<T: Real> HeadingAid<T> {
             (hk.force_int_m_s[0] - hj.force_int_m_s[0]) * idt,
             (hk.force_int_m_s[1] - hj.force_int_m_s[1]) * idt,
         ];
-        let var_a = T::TWO * vel_var * idt * idt; // σ_a² = 2σ_v²/Δt²
-                                                  // the configured floor plus the error the residuals showed beyond the model
+        // σ_a² = 2σ_v²/Δt²; σ_f² takes the configured floor plus the error the residuals
+        // showed beyond the model
+        let var_a = T::TWO * vel_var * idt * idt;
         let floor = self.floor_var + self.state.match_excess_var.max(T::ZERO);
         let var_f = c.g * c.g * tilt_var + floor;
         Some((a, fbar, var_a, var_f, hk.chi_rad))
