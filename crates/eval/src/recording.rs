@@ -35,9 +35,7 @@ use crate::geometry::{
     angle_between, norm3, quat_to_matrix, roll_pitch_from_matrix, yaw_from_matrix,
 };
 use crate::paper::{EstSample, TruthRef};
-use crate::stats::{
-    angle_diff, circular_mean, linear_fit, unwrap_in_place, wrap_pi, Stats, StatsAccumulator,
-};
+use crate::stats::{angle_diff, circular_mean, linear_fit, wrap_pi, Stats, StatsAccumulator};
 use crate::EvalError;
 use serde::{Deserialize, Serialize};
 
@@ -433,21 +431,32 @@ fn evaluate(
         })
     };
     let offset = heading_offset.unwrap_or(0.0);
-    let wrapped: Vec<f64> = raw_heading.iter().map(|h| wrap_pi(h - offset)).collect();
-    let mut unwrapped = wrapped.clone();
-    unwrap_in_place(&mut unwrapped);
     let mut heading = StatsAccumulator::new();
     let rows = raw_heading.iter().filter(|h| h.is_finite()).count();
     let (mut fit_t, mut fit_h) = (Vec::with_capacity(rows), Vec::with_capacity(rows));
-    for i in (0..n).filter(|&i| s.scored[i] && raw_heading[i].is_finite()) {
-        heading.push(wrapped[i].to_degrees());
-        fit_t.push(truth[i].t_s / 60.0);
-        fit_h.push(unwrapped[i].to_degrees());
-    }
-    if keep_series {
-        for i in 0..n {
-            s.heading_deg[i] = wrapped[i].to_degrees();
-            s.heading_unwrapped_deg[i] = unwrapped[i].to_degrees();
+    // each row's error wrapped, and unwrapped along the finite ones (as
+    // `unwrap_in_place`), in one pass without per-row vectors
+    let mut prev: Option<(f64, f64)> = None; // (wrapped, unwrapped) of the last finite row
+    for i in 0..n {
+        let wrapped = wrap_pi(raw_heading[i] - offset);
+        let unwrapped = if wrapped.is_finite() {
+            let u = match prev {
+                None => wrapped,
+                Some((w0, u0)) => u0 + angle_diff(wrapped, w0),
+            };
+            prev = Some((wrapped, u));
+            u
+        } else {
+            wrapped
+        };
+        if s.scored[i] && raw_heading[i].is_finite() {
+            heading.push(wrapped.to_degrees());
+            fit_t.push(truth[i].t_s / 60.0);
+            fit_h.push(unwrapped.to_degrees());
+        }
+        if keep_series {
+            s.heading_deg[i] = wrapped.to_degrees();
+            s.heading_unwrapped_deg[i] = unwrapped.to_degrees();
         }
     }
     let n_scored = s.scored.iter().filter(|&&b| b).count();
