@@ -445,8 +445,9 @@ pub struct Params {
     pub accel_match_min_m_s2: f64,
     /// Error floor of the acceleration matching, m/s² (1σ per axis, added to the
     /// velocity-difference noise and the tilt error `g σ_tilt`): scale factor,
-    /// misalignment, vibration left after averaging, receiver velocity filtering.
-    /// Default 0.1; a 5 Hz receiver with filtered velocity (apm-plane-testlog2): 0.5.
+    /// misalignment, vibration left after averaging, receiver velocity filtering. The
+    /// error beyond it is estimated from the matchings themselves
+    /// (`Internals::accel_match_excess_m2_s4`), so it is a floor, not a tuning. Default 0.1.
     /// Range [1e−9, 1e9] ([`SIGMA_MIN`], [`SIGMA_MAX`]).
     pub accel_match_noise_m_s2: f64,
     /// Yaw of the IMU relative to the direction of travel, ° (heading − course on a

@@ -220,7 +220,7 @@ fn entries() -> Vec<Entry> {
         bool_entry!(accel_match, "heading from matching GNSS acceleration with the level specific force; estimates the mount yaw"),
         f64_entry!(accel_match_interval_s, "velocity-difference interval of the acceleration matching [s], 0.2..1.5"),
         f64_entry!(accel_match_min_m_s2, "smallest horizontal acceleration used by the matching [m/s^2]"),
-        f64_entry!(accel_match_noise_m_s2, "error floor of the acceleration matching, 1-sigma per axis [m/s^2]"),
+        f64_entry!(accel_match_noise_m_s2, "error floor of the acceleration matching, 1-sigma per axis [m/s^2]; the error beyond it is estimated from the matchings"),
         f64_entry!(mount_yaw_deg, "IMU yaw relative to the direction of travel (heading - course) [deg]: prior of the estimate"),
         f64_entry!(mount_yaw_sigma_deg, "1-sigma of that prior [deg]; 0.1 for a measured mount"),
         f64_entry!(gyro_range_dps, "gyro measurement range [deg/s]; an axis at or beyond it is saturated; inf = off"),
