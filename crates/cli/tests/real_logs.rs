@@ -186,6 +186,20 @@ fn latency_and_platform_give_the_heading_of_the_real_flight() {
     };
     let (with, valid, r) = heading(0.287);
     assert!(with <= 5.0 && valid > 0.5, "{r}");
+    // AND measured free of the Euler singularity (the down component of the attitude
+    // error) no row claiming a valid heading is more than 20° off; the ZYX yaw has 28 such
+    // rows, all within 2.5 s of a loop at pitch above 70°
+    assert_eq!(
+        r["heading_vertical_invalid_claims"].as_u64(),
+        Some(0),
+        "{r}"
+    );
+    assert!(
+        r["heading_vertical_rmse_valid_deg"]
+            .as_f64()
+            .unwrap_or(f64::INFINITY)
+            <= 5.0
+    );
     let (without, _, r0) = heading(0.0);
     assert!(with < without, "{with} vs {r0}");
 }

@@ -30,12 +30,19 @@
 //!   scored row with a heading estimate, `heading_invalid_claims` the number of rows
 //!   claiming a valid heading with `|err| >` [`INVALID_CLAIM_DEG`] (or without a heading
 //!   estimate) and `heading_invalid_claim_fraction` their share of the rows claiming
-//!   validity.
+//!   validity. The same two over the heading error free of the Euler singularity, the
+//!   down component of the attitude error rotation (`geometry::rotation_error`; equal
+//!   to the yaw error when level, bounded where the ZYX yaw is not, near ±90° pitch):
+//!   `heading_vertical_rmse_valid_deg` and `heading_vertical_invalid_claims` (FRD-like
+//!   sensor frames only).
 //! * `mount_yaw_deg`, `mount_yaw_sigma_deg`: the last finite mount-yaw estimate and the 1σ
 //!   of that sample (what the estimate says at its end, no truth needed);
 //!   `mount_yaw_final_error_deg` = that estimate − the true mount yaw.
 
-use crate::geometry::{angle_between, quat_to_matrix, roll_pitch_from_matrix, yaw_from_matrix};
+use crate::geometry::{
+    angle_between, matrix_from_euler_zyx, quat_to_matrix, roll_pitch_from_matrix, rotation_error,
+    yaw_from_matrix,
+};
 use crate::paper::{EstSample, TruthRef};
 use crate::stats::{angle_diff, StatsAccumulator};
 use crate::EvalError;
@@ -153,6 +160,11 @@ pub struct ConsistencyMetrics {
     pub heading_invalid_claims: Option<usize>,
     /// Their fraction of the rows claiming a valid heading.
     pub heading_invalid_claim_fraction: Option<f64>,
+    /// RMS over the rows claiming a valid heading of the down component of the attitude
+    /// error rotation (the heading error free of the Euler singularity), deg.
+    pub heading_vertical_rmse_valid_deg: Option<f64>,
+    /// Rows claiming a valid heading whose down attitude error exceeds 20°.
+    pub heading_vertical_invalid_claims: Option<usize>,
     /// Final mount-yaw estimate − true mount yaw, deg.
     pub mount_yaw_final_error_deg: Option<f64>,
     /// Final mount-yaw estimate (the last finite one), deg.
@@ -257,6 +269,7 @@ pub fn consistency_metrics(
     let (mut max_fault, mut n_over, mut n_over_rows) = (None::<f64>, 0usize, 0usize);
     let (mut n_scored, mut n_valid_claims, mut n_flagged, mut n_bad_claims) = (0, 0, 0, 0);
     let (mut yaw_valid, mut yaw_all) = (StatsAccumulator::new(), StatsAccumulator::new());
+    let (mut vertical_valid, mut n_bad_vertical) = (StatsAccumulator::new(), 0usize);
     let mut cursor = 0usize;
     for r in truth {
         let Some(m) = r.q_wxyz.and_then(quat_to_matrix) else {
@@ -316,6 +329,12 @@ pub fn consistency_metrics(
                 if claims_valid {
                     yaw_valid.push(err);
                     n_bad_claims += usize::from(err.abs() > INVALID_CLAIM_DEG);
+                    if opts.frd_like {
+                        let est = matrix_from_euler_zyx(e.roll_rad, e.pitch_rad, e.yaw_rad);
+                        let down = rotation_error(&est, &m)[2].to_degrees();
+                        vertical_valid.push(down);
+                        n_bad_vertical += usize::from(down.abs() > INVALID_CLAIM_DEG);
+                    }
                 }
             }
         }
@@ -372,6 +391,9 @@ pub fn consistency_metrics(
         heading_invalid_claims: (flagged && opts.heading_absolute).then_some(n_bad_claims),
         heading_invalid_claim_fraction: (opts.heading_absolute && n_valid_claims > 0)
             .then(|| n_bad_claims as f64 / n_valid_claims as f64),
+        heading_vertical_rmse_valid_deg: rmse(&vertical_valid),
+        heading_vertical_invalid_claims: (flagged && opts.heading_absolute && opts.frd_like)
+            .then_some(n_bad_vertical),
         mount_yaw_final_error_deg,
         mount_yaw_deg: final_mount_yaw.map(|(m, _)| m.to_degrees()),
         mount_yaw_sigma_deg: final_mount_yaw.and_then(|(_, s)| s).map(f64::to_degrees),

@@ -95,6 +95,35 @@ pub fn angle_between(a: [f64; 3], b: [f64; 3]) -> f64 {
     norm3(c).atan2(dot)
 }
 
+/// The rotation `Rz(yaw)·Ry(pitch)·Rx(roll)` (angles in radians).
+pub fn matrix_from_euler_zyx(roll: f64, pitch: f64, yaw: f64) -> [[f64; 3]; 3] {
+    let (sr, cr) = roll.sin_cos();
+    let (sp, cp) = pitch.sin_cos();
+    let (sy, cy) = yaw.sin_cos();
+    [
+        [cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr],
+        [sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr],
+        [-sp, cp * sr, cp * cr],
+    ]
+}
+
+/// The rotation vector (axis times angle, rad, in the navigation frame) of `a·bᵀ`: the
+/// rotation that takes attitude `b` to attitude `a`. Its third (down) component is the
+/// heading error free of the Euler singularity: for a small error rotation `ε`,
+/// `δψ_ZYX = ε_D + tan θ (ε_N cos ψ + ε_E sin ψ)`, which grows without bound as the pitch
+/// θ nears ±90° while `ε_D` does not.
+pub fn rotation_error(a: &[[f64; 3]; 3], b: &[[f64; 3]; 3]) -> [f64; 3] {
+    // e = a bᵀ
+    let e = |i: usize, j: usize| (0..3).map(|k| a[i][k] * b[j][k]).sum::<f64>();
+    let c = ((e(0, 0) + e(1, 1) + e(2, 2) - 1.0) * 0.5).clamp(-1.0, 1.0);
+    let v = [e(2, 1) - e(1, 2), e(0, 2) - e(2, 0), e(1, 0) - e(0, 1)];
+    let angle = c.acos();
+    let s = angle.sin();
+    // v = 2 sin(angle) axis; near 0 the ratio tends to 1/2
+    let k = if s > 1e-12 { angle / (2.0 * s) } else { 0.5 };
+    v.map(|x| x * k)
+}
+
 /// Euclidean norm of a 3-vector.
 pub fn norm3(v: [f64; 3]) -> f64 {
     (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt()

@@ -217,6 +217,44 @@ fn heading_validity_counts_claims_and_invalid_claims() {
 }
 
 #[test]
+fn the_vertical_heading_error_is_free_of_the_euler_singularity() {
+    // GIVEN a level row with a 5° heading error, and rows at 89.5° pitch where the
+    // estimate trades 30° of roll for 30° of yaw: nearly the same attitude (at ±90° only
+    // ψ − φ matters), whose ZYX yaw is 30° off
+    let (mut est, mut extra, mut truth) = (Vec::new(), Vec::new(), Vec::new());
+    for k in 0..20 {
+        let t = k as f64 * 0.1;
+        if k < 10 {
+            truth.push(truth_deg(t, 0.0, 0.0, 100.0));
+            est.push(est_deg(t, 0.0, 0.0, 105.0));
+        } else {
+            truth.push(truth_deg(t, 10.0, 89.5, 100.0));
+            est.push(est_deg(t, 40.0, 89.5, 130.0));
+        }
+        extra.push(sigma_deg(1.0, 1.0, 1.0));
+    }
+    let m = consistency_metrics(&est, &extra, &truth, &ConsistencyOptions::default())
+        .unwrap_or_else(|e| panic!("{e}"));
+    // THEN the Euler yaw counts the steep rows as 30° off claims, the vertical error does
+    // not: level rows 5°, steep rows under 0.3° (30° · cos 89.5° is the rotation left)
+    assert_eq!(m.heading_invalid_claims, Some(10));
+    assert_eq!(m.heading_vertical_invalid_claims, Some(0));
+    let v = m.heading_vertical_rmse_valid_deg.unwrap_or(f64::NAN);
+    assert!(
+        v > (25.0f64 / 2.0).sqrt() && v < ((25.0 + 0.09) / 2.0f64).sqrt() + 1e-9,
+        "{v}"
+    );
+    // AND without an FRD-like frame (roll and pitch not meaningful) it is not given
+    let other = ConsistencyOptions {
+        frd_like: false,
+        ..ConsistencyOptions::default()
+    };
+    let m = consistency_metrics(&est, &extra, &truth, &other).unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(m.heading_vertical_invalid_claims, None);
+    assert_eq!(m.heading_vertical_rmse_valid_deg, None);
+}
+
+#[test]
 fn mount_yaw_final_error_uses_the_last_finite_estimate() {
     let truth: Vec<_> = (0..3).map(|k| truth_deg(k as f64, 0.0, 0.0, 0.0)).collect();
     let est: Vec<_> = (0..3).map(|k| est_deg(k as f64, 0.0, 0.0, 0.0)).collect();

@@ -281,7 +281,8 @@ impl BiasAxes {
 /// `coverage_2sigma_*`, `recovery_time_s`, `recovered`, `overconfidence`,
 /// `max_inclination_error_deg`, `max_inclination_error_fault_deg`,
 /// `heading_valid_fraction`, `yaw_rmse_valid_deg`, `yaw_rmse_all_deg`,
-/// `heading_invalid_claims`, `heading_invalid_claim_fraction` and
+/// `heading_invalid_claims`, `heading_invalid_claim_fraction`,
+/// `heading_vertical_rmse_valid_deg`, `heading_vertical_invalid_claims` and
 /// `mount_yaw_final_error_deg` (definitions: `cascade_ahrs_eval::consistency`).
 #[derive(Serialize, Clone, Debug)]
 pub struct EvalRecord {
