@@ -725,8 +725,14 @@ impl<T: Real> TiltFilter<T> {
         let seen = ep.norm_sq();
         // per axis the predicted variance is `predicted / 2`: the χ²₂ statistic is `2 seen / predicted`
         if T::TWO * seen > T::from_f64(GRAVITY_GATE) * predicted {
-            let open = (seen - predicted) / (T::TWO * g * g);
-            self.state.cov = self.state.cov.add_across(&x, open);
+            // at most to a direction about which nothing is known, as `reopen` (a reading
+            // of 1e14 m/s² in f32 opened it to ∞; found by fuzzing)
+            let room = (T::from_f64(LOST_VAR) - self.state.cov.trace() * T::HALF).max(T::ZERO);
+            let open = ((seen - predicted) / (T::TWO * g * g)).min(room);
+            self.state.cov = match self.state.cov.add_across(&x, open) {
+                TiltCovariance::Full(m) => TiltCovariance::Full(cap(p, m)),
+                structured => structured,
+            };
         }
         self.correct(p, &e, r1, g)
     }
