@@ -417,12 +417,18 @@ impl<T: Real> Estimator<T> {
         let compensated = p.gnss_accel_compensation
             && self.heading.state().initialised
             && matches!(self.gnss_accel, Some((ta, _)) if t_s - ta < GNSS_ACCEL_MAX_AGE_S);
+        // The age of a fix's velocity: that of its stamp plus `gnss_latency_s`, and only
+        // for a fix no later than now and no older than the acceleration may be (a fix
+        // stamped 8e14 s ahead turned the velocity into NaN; found by fuzzing).
+        let latency = p.gnss_latency_s;
+        let turn_age_ok =
+            |tv: f64| (0.0..=GNSS_ACCEL_MAX_AGE_S + latency).contains(&(t_s - tv + latency));
         let y_tilt = match self.gnss_accel {
             Some((_, an)) if compensated => {
                 let an = match self.gnss_prev {
                     // the velocity is that of `gnss_latency_s` before its stamp: turned
                     // over that age too
-                    Some((tv, v)) if p.gnss_accel_turn_rate => {
+                    Some((tv, v)) if p.gnss_accel_turn_rate && turn_age_ok(tv) => {
                         turn_accel(
                             &v,
                             self.heading.state().yaw_rate_rad_s,
@@ -477,7 +483,7 @@ impl<T: Real> Estimator<T> {
         let noise_floor = match self.gnss_accel {
             Some((ta, an)) if p.adaptive_noise_gnss_floor && t_s - ta < GNSS_ACCEL_MAX_AGE_S => {
                 let left = match (compensated, self.gnss_prev) {
-                    (true, Some((tv, v))) if p.gnss_accel_turn_rate => {
+                    (true, Some((tv, v))) if p.gnss_accel_turn_rate && turn_age_ok(tv) => {
                         an - turn_accel(
                             &v,
                             self.heading.state().yaw_rate_rad_s,
