@@ -39,11 +39,9 @@
 //!   of that sample (what the estimate says at its end, no truth needed);
 //!   `mount_yaw_final_error_deg` = that estimate − the true mount yaw.
 
-use crate::geometry::{
-    angle_between, matrix_from_euler_zyx, quat_to_matrix, roll_pitch_from_matrix, rotation_error,
-    yaw_from_matrix,
-};
+use crate::geometry::{angle_between, matrix_from_euler_zyx, rotation_error, TruthGeometry};
 use crate::paper::{EstSample, TruthRef};
+use crate::recording::truth_geometry;
 use crate::stats::{angle_diff, StatsAccumulator};
 use crate::EvalError;
 use serde::{Deserialize, Serialize};
@@ -243,6 +241,21 @@ pub fn consistency_metrics(
     truth: &[TruthRef],
     opts: &ConsistencyOptions,
 ) -> Result<ConsistencyMetrics, EvalError> {
+    consistency_with(
+        est,
+        extra,
+        truth,
+        &truth_geometry(truth, opts.frd_like),
+        opts,
+    )
+}
+
+fn validate(
+    est: &[EstSample],
+    extra: &[EstExtra],
+    truth: &[TruthRef],
+    opts: &ConsistencyOptions,
+) -> Result<(), EvalError> {
     if est.is_empty() || truth.is_empty() {
         return Err(EvalError::Empty);
     }
@@ -261,6 +274,19 @@ pub fn consistency_metrics(
     {
         return Err(EvalError::NonMonotonicEstimate { index: i + 1 });
     }
+    Ok(())
+}
+
+/// [`consistency_metrics`] with the truth rows' geometry given (`geom[i]` of `truth[i]`);
+/// validates the inputs as it does.
+pub(crate) fn consistency_with(
+    est: &[EstSample],
+    extra: &[EstExtra],
+    truth: &[TruthRef],
+    geom: &[Option<TruthGeometry>],
+    opts: &ConsistencyOptions,
+) -> Result<ConsistencyMetrics, EvalError> {
+    validate(est, extra, truth, opts)?;
     let no_extra = EstExtra::default();
     let (mut roll, mut pitch, mut heading) = (Nees::default(), Nees::default(), Nees::default());
     let fault = opts.fault;
@@ -271,10 +297,11 @@ pub fn consistency_metrics(
     let (mut yaw_valid, mut yaw_all) = (StatsAccumulator::new(), StatsAccumulator::new());
     let (mut vertical_valid, mut n_bad_vertical) = (StatsAccumulator::new(), 0usize);
     let mut cursor = 0usize;
-    for r in truth {
-        let Some(m) = r.q_wxyz.and_then(quat_to_matrix) else {
+    for (r, g) in truth.iter().zip(geom) {
+        let Some(g) = g else {
             continue;
         };
+        let m = &g.r;
         let Some(i) = nearest(est, r.t_s, opts.tolerance_s, &mut cursor) else {
             continue;
         };
@@ -285,12 +312,12 @@ pub fn consistency_metrics(
         let e = &est[i];
         let x = extra.get(i).unwrap_or(&no_extra);
         let sigma = x.sigma_rpy_rad.unwrap_or([f64::NAN; 3]);
-        let [roll_t, pitch_t] = roll_pitch_from_matrix(&m);
+        let [roll_t, pitch_t] = g.roll_pitch_rad;
         if opts.frd_like {
             roll.push(angle_diff(e.roll_rad, roll_t), sigma[0]);
             pitch.push(angle_diff(e.pitch_rad, pitch_t), sigma[1]);
         }
-        let incl = angle_between(e.down_in_sensor(), [m[2][0], m[2][1], m[2][2]]).to_degrees();
+        let incl = angle_between(e.down_in_sensor(), g.down()).to_degrees();
         if let Some(f) = fault {
             if r.t_s >= f.end_s {
                 after.push((r.t_s, incl));
@@ -322,7 +349,7 @@ pub fn consistency_metrics(
                 // a valid claim without a heading estimate is an invalid claim
                 n_bad_claims += usize::from(claims_valid);
             } else {
-                let err_rad = angle_diff(e.yaw_rad, yaw_from_matrix(&m));
+                let err_rad = angle_diff(e.yaw_rad, g.yaw_rad);
                 heading.push(err_rad, sigma[2]);
                 let err = err_rad.to_degrees();
                 yaw_all.push(err);
@@ -331,7 +358,7 @@ pub fn consistency_metrics(
                     n_bad_claims += usize::from(err.abs() > INVALID_CLAIM_DEG);
                     if opts.frd_like {
                         let est = matrix_from_euler_zyx(e.roll_rad, e.pitch_rad, e.yaw_rad);
-                        let down = rotation_error(&est, &m)[2].to_degrees();
+                        let down = rotation_error(&est, m)[2].to_degrees();
                         vertical_valid.push(down);
                         n_bad_vertical += usize::from(down.abs() > INVALID_CLAIM_DEG);
                     }

@@ -128,3 +128,37 @@ pub fn rotation_error(a: &[[f64; 3]; 3], b: &[[f64; 3]; 3]) -> [f64; 3] {
 pub fn norm3(v: [f64; 3]) -> f64 {
     (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt()
 }
+
+/// A truth row's rotation and its ZYX angles, computed once for all the metrics of a
+/// recording (the accuracy and the consistency metrics use the same ones).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TruthGeometry {
+    /// `R(q)`, sensor → NED.
+    pub r: [[f64; 3]; 3],
+    /// Roll and pitch of `r` ([`roll_pitch_from_matrix`]), rad.
+    pub roll_pitch_rad: [f64; 2],
+    /// Yaw of `r` ([`yaw_from_matrix`]), rad.
+    pub yaw_rad: f64,
+}
+
+impl TruthGeometry {
+    /// The geometry of a quaternion `[w, x, y, z]`; `None` where [`quat_to_matrix`] has none.
+    /// Without `roll_pitch` (a sensor frame whose roll and pitch mean nothing), those are NaN.
+    pub fn of_quat(q: [f64; 4], roll_pitch: bool) -> Option<Self> {
+        let r = quat_to_matrix(q)?;
+        Some(Self {
+            r,
+            roll_pitch_rad: if roll_pitch {
+                roll_pitch_from_matrix(&r)
+            } else {
+                [f64::NAN; 2]
+            },
+            yaw_rad: yaw_from_matrix(&r),
+        })
+    }
+
+    /// The true down vector in the sensor frame (third row of `r`).
+    pub fn down(&self) -> [f64; 3] {
+        self.r[2]
+    }
+}

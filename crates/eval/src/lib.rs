@@ -28,8 +28,8 @@ pub use paper::{
     TruthRef,
 };
 pub use recording::{
-    convergence_time, effective_bias, recording_evaluation, recording_metrics, Matching,
-    RecordingMetrics, RecordingOptions, RecordingSeries,
+    convergence_time, effective_bias, recording_evaluation, recording_metrics, score_recording,
+    Matching, RecordingMetrics, RecordingOptions, RecordingSeries,
 };
 pub use stats::{angle_diff, wrap_pi, Stats, StatsAccumulator};
 pub use table::{comparison_table, ComparisonRow, Table};

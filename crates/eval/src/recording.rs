@@ -31,9 +31,8 @@
 //! (offset-removed) heading error of the scored rows versus time; unwrapping runs over all
 //! rows with a heading error, in truth order, so masked gaps do not break continuity.
 
-use crate::geometry::{
-    angle_between, norm3, quat_to_matrix, roll_pitch_from_matrix, yaw_from_matrix,
-};
+use crate::consistency::{ConsistencyMetrics, ConsistencyOptions, EstExtra};
+use crate::geometry::{angle_between, norm3, TruthGeometry};
 use crate::paper::{EstSample, TruthRef};
 use crate::stats::{angle_diff, circular_mean, linear_fit, wrap_pi, Stats, StatsAccumulator};
 use crate::EvalError;
@@ -313,6 +312,7 @@ struct Evaluation {
 fn evaluate(
     est: &[EstSample],
     truth: &[TruthRef],
+    geom: &[Option<TruthGeometry>],
     opts: &RecordingOptions,
     keep_series: bool,
 ) -> Result<Evaluation, EvalError> {
@@ -348,12 +348,12 @@ fn evaluate(
 
     let mut cursor = 0usize;
     for (i, r) in truth.iter().enumerate() {
-        // R(q) once per row; only the angles a metric needs are computed from it
-        let Some(m) = r.q_wxyz.and_then(quat_to_matrix) else {
+        // R(q) and its angles, once per row (shared with the consistency metrics)
+        let Some(g) = geom.get(i).copied().flatten() else {
             n_invalid += 1;
             continue;
         };
-        let d_true = [m[2][0], m[2][1], m[2][2]];
+        let d_true = g.down();
         let Some(e) = match_estimate_from(est, r.t_s, opts.matching, &mut cursor) else {
             n_unmatched += 1;
             continue;
@@ -371,7 +371,7 @@ fn evaluate(
             s.inclination_deg[i] = inc;
         }
         if opts.frd_like {
-            let [roll_t, pitch_t] = roll_pitch_from_matrix(&m);
+            let [roll_t, pitch_t] = g.roll_pitch_rad;
             let (er, ep) = (
                 angle_diff(e.roll_rad, roll_t).to_degrees(),
                 angle_diff(e.pitch_rad, pitch_t).to_degrees(),
@@ -386,7 +386,7 @@ fn evaluate(
             }
         }
         if !e.yaw_rad.is_nan() {
-            raw_heading[i] = angle_diff(e.yaw_rad, yaw_from_matrix(&m));
+            raw_heading[i] = angle_diff(e.yaw_rad, g.yaw_rad);
         }
         if let (Some(be), Some(bt)) = (e.bias_rad_s, r.bias_rad_s) {
             let err = [
@@ -514,7 +514,51 @@ pub fn recording_metrics(
     truth: &[TruthRef],
     opts: &RecordingOptions,
 ) -> Result<RecordingMetrics, EvalError> {
-    evaluate(est, truth, opts, false).map(|e| e.metrics)
+    evaluate(
+        est,
+        truth,
+        &truth_geometry(truth, opts.frd_like),
+        opts,
+        false,
+    )
+    .map(|e| e.metrics)
+}
+
+/// The geometry of every truth row (`None` for an invalid reference row), roll and pitch
+/// only for an FRD-like sensor frame.
+pub(crate) fn truth_geometry(truth: &[TruthRef], frd_like: bool) -> Vec<Option<TruthGeometry>> {
+    truth
+        .iter()
+        .map(|r| r.q_wxyz.and_then(|q| TruthGeometry::of_quat(q, frd_like)))
+        .collect()
+}
+
+/// [`recording_metrics`] (or [`recording_evaluation`], with `keep_series`) and
+/// [`consistency_metrics`](crate::consistency_metrics) of one recording in one call: each truth
+/// row's rotation and angles are computed once for both. The results equal those of the
+/// separate calls.
+///
+/// # Errors
+/// As the two functions.
+pub fn score_recording(
+    est: &[EstSample],
+    extra: &[EstExtra],
+    truth: &[TruthRef],
+    opts: &RecordingOptions,
+    consistency: &ConsistencyOptions,
+    keep_series: bool,
+) -> Result<
+    (
+        RecordingMetrics,
+        Option<RecordingSeries>,
+        ConsistencyMetrics,
+    ),
+    EvalError,
+> {
+    let geom = truth_geometry(truth, opts.frd_like || consistency.frd_like);
+    let e = evaluate(est, truth, &geom, opts, keep_series)?;
+    let c = crate::consistency::consistency_with(est, extra, truth, &geom, consistency)?;
+    Ok((e.metrics, e.series, c))
 }
 
 /// Metrics together with the per-row error series (for plots); same rules as
@@ -527,6 +571,12 @@ pub fn recording_evaluation(
     truth: &[TruthRef],
     opts: &RecordingOptions,
 ) -> Result<(RecordingMetrics, RecordingSeries), EvalError> {
-    let e = evaluate(est, truth, opts, true)?;
+    let e = evaluate(
+        est,
+        truth,
+        &truth_geometry(truth, opts.frd_like),
+        opts,
+        true,
+    )?;
     Ok((e.metrics, e.series.unwrap_or_default()))
 }

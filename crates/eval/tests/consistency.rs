@@ -4,7 +4,8 @@
 mod common;
 
 use cascade_ahrs_eval::{
-    consistency_metrics, ConsistencyOptions, EstExtra, EvalError, FaultWindow,
+    consistency_metrics, recording_evaluation, recording_metrics, score_recording,
+    ConsistencyOptions, EstExtra, EvalError, FaultWindow, RecordingOptions, TruthRef,
 };
 use common::{assert_close, est_deg, truth_deg};
 
@@ -313,4 +314,71 @@ fn fault_window_is_read_from_meta_json() {
         None
     );
     assert_eq!(FaultWindow::from_meta(&serde_json::json!({})), None);
+}
+
+/// GIVEN a recording with invalid and masked truth rows, a fault window, a yaw missing at
+/// the start and varying sigmas, WHEN it is scored in one call (the truth geometry shared),
+/// THEN the accuracy metrics, their series and the consistency metrics equal those of the
+/// separate calls, for an FRD-like frame and for another.
+#[test]
+fn one_call_scoring_equals_the_separate_calls() {
+    let n = 400;
+    let truth: Vec<TruthRef> = (0..n)
+        .map(|k| {
+            let t = k as f64 * 0.01;
+            let mut r = truth_deg(t, 30.0 * (t * 0.7).sin(), 80.0 * (t * 0.3).cos(), 170.0 * t);
+            if k % 37 == 0 {
+                r.q_wxyz = None;
+            }
+            r.movement = Some(k % 11 != 0);
+            r
+        })
+        .collect();
+    let est: Vec<_> = (0..n)
+        .map(|k| {
+            let t = k as f64 * 0.01 + 2e-4;
+            let yaw = if k < 50 { f64::NAN } else { 170.0 * t + 3.0 };
+            est_deg(
+                t,
+                30.0 * (t * 0.7).sin() + 0.5,
+                80.0 * (t * 0.3).cos() - 0.3,
+                yaw,
+            )
+        })
+        .collect();
+    let extra: Vec<_> = (0..n)
+        .map(|k| sigma_deg(0.2 + 0.01 * k as f64, 0.5, 1.0 + 0.1 * (k % 7) as f64))
+        .collect();
+    for frd_like in [true, false] {
+        let opts = RecordingOptions {
+            frd_like,
+            heading_absolute: true,
+            ..RecordingOptions::default()
+        };
+        let copts = ConsistencyOptions {
+            frd_like,
+            heading_absolute: true,
+            fault: Some(FaultWindow {
+                start_s: 1.0,
+                end_s: 1.5,
+            }),
+            ..ConsistencyOptions::default()
+        };
+        let (m, series, c) = score_recording(&est, &extra, &truth, &opts, &copts, true)
+            .unwrap_or_else(|e| panic!("{e}"));
+        let (m2, series2) =
+            recording_evaluation(&est, &truth, &opts).unwrap_or_else(|e| panic!("{e}"));
+        let c2 =
+            consistency_metrics(&est, &extra, &truth, &copts).unwrap_or_else(|e| panic!("{e}"));
+        assert_eq!(format!("{m:?}"), format!("{m2:?}"));
+        assert_eq!(format!("{series:?}"), format!("{:?}", Some(series2)));
+        assert_eq!(format!("{c:?}"), format!("{c2:?}"));
+        let (m3, none, _) = score_recording(&est, &extra, &truth, &opts, &copts, false)
+            .unwrap_or_else(|e| panic!("{e}"));
+        assert!(none.is_none());
+        let m4 = recording_metrics(&est, &truth, &opts).unwrap_or_else(|e| panic!("{e}"));
+        assert_eq!(format!("{m3:?}"), format!("{m4:?}"));
+        assert!(c.nees_heading.is_some() && m.heading_deg.is_some());
+        assert_eq!(c.nees_roll.is_some(), frd_like);
+    }
 }

@@ -10,8 +10,8 @@ use serde_json::Value;
 use crate::error::{IoError, Result};
 use crate::rows::{GnssRow, ImuRow, TruthRow};
 use crate::table::{
-    any_non_finite, find_col, optional3, require3, require_col, Engine, Format, Parsed, RowParser,
-    Table,
+    any_non_finite, find_col, mask_of, optional3, require3, require_col, Engine, Format, Parsed,
+    RowParser, Table,
 };
 use crate::time::{ReadOptions, ReadReport, TimeFault};
 
@@ -30,6 +30,11 @@ pub trait TaggedRows {
     /// The finished report.
     fn into_report(self) -> ReadReport;
 
+    /// About how many rows are left to read (to reserve memory); 0 when unknown.
+    fn rows_hint(&self) -> usize {
+        0
+    }
+
     /// An iterator over `(row, fault)` pairs.
     fn with_faults(self) -> WithFaults<Self>
     where
@@ -43,7 +48,7 @@ pub trait TaggedRows {
     where
         Self: Sized,
     {
-        let mut rows = Vec::new();
+        let mut rows = Vec::with_capacity(self.rows_hint());
         while let Some(r) = self.next_tagged() {
             rows.push(r?.0);
         }
@@ -101,6 +106,9 @@ macro_rules! engine_reader_impls {
             }
             fn into_report(self) -> ReadReport {
                 self.0.into_report()
+            }
+            fn rows_hint(&self) -> usize {
+                self.0.table.rows_hint()
             }
         }
     };
@@ -177,6 +185,16 @@ impl RowParser for ImuCols {
             mag,
         })))
     }
+    fn scan_mask(&self) -> u64 {
+        let mag = self.mag.into_iter().flatten();
+        mask_of(
+            [self.t]
+                .into_iter()
+                .chain(self.gyr)
+                .chain(self.acc)
+                .chain(mag),
+        )
+    }
 }
 
 /// Streaming reader of `imu.csv`: columns `t_s, gyr_x, gyr_y, gyr_z, acc_x, acc_y, acc_z` and
@@ -198,9 +216,19 @@ impl ImuReader {
         Ok(ImuReader(Engine::new(table, cols, opts, true)))
     }
 
-    /// Whether the file has magnetometer columns.
+    /// Whether the file has magnetometer columns (and they are read).
     pub fn has_mag(&self) -> bool {
         self.0.parser.mag.is_some()
+    }
+
+    /// Ignore the magnetometer columns from now on, as extra columns are (rows carry
+    /// `mag: None`, the columns are neither parsed nor checked): for callers that do not use
+    /// them. Call it before reading.
+    pub fn without_mag(mut self) -> Self {
+        self.0.parser.mag = None;
+        let mask = self.0.parser.scan_mask();
+        self.0.table.set_scan_mask(mask);
+        self
     }
 }
 
@@ -245,6 +273,10 @@ impl RowParser for GnssCols {
             lon_deg,
             alt_m,
         })))
+    }
+    fn scan_mask(&self) -> u64 {
+        let opt = [self.lat, self.lon, self.alt].into_iter().flatten();
+        mask_of([self.t].into_iter().chain(self.vel).chain(opt))
     }
 }
 
@@ -342,6 +374,19 @@ impl RowParser for TruthCols {
             non_finite,
         }))
     }
+    fn scan_mask(&self) -> u64 {
+        let groups = [self.euler, self.bgyr, self.earth]
+            .into_iter()
+            .flatten()
+            .flatten();
+        mask_of(
+            [self.t]
+                .into_iter()
+                .chain(self.q)
+                .chain(self.movement)
+                .chain(groups),
+        )
+    }
 }
 
 /// Streaming reader of `truth.csv`: required columns `t_s, qw, qx, qy, qz`; optional
@@ -383,6 +428,16 @@ impl TruthReader {
             bgyr: c.bgyr.is_some(),
             earth_rate: c.earth.is_some(),
         }
+    }
+
+    /// Ignore the Euler angle columns from now on, as extra columns are (rows carry
+    /// `euler_deg: None`; the quaternion is the reference): for callers that do not use them.
+    /// Call it before reading.
+    pub fn without_euler(mut self) -> Self {
+        self.0.parser.euler = None;
+        let mask = self.0.parser.scan_mask();
+        self.0.table.set_scan_mask(mask);
+        self
     }
 }
 

@@ -180,14 +180,29 @@ fn scan_number(buf: &[u8], start: usize, limit: usize, delim: u8) -> Option<(f64
 
 /// Split the record at `buf[s..]` at every `delim` byte up to the first `\n` or `\r` (or
 /// `limit`), taking the value of each field that is a plain number (see [`scan_number`]) on the
-/// way. Returns where the record ends: the offset of that `\n` or `\r`, or `limit`.
+/// way; only the fields whose bit is set in `mask` are scanned (from the 65th on, all), the
+/// others are left to be parsed from their text on demand. Returns where the record ends: the offset of that `\n` or `\r`, or `limit`.
 #[inline(always)]
-fn scan_fields(buf: &[u8], s: usize, limit: usize, delim: u8, fields: &mut Vec<Field>) -> usize {
+fn scan_fields(
+    buf: &[u8],
+    s: usize,
+    limit: usize,
+    delim: u8,
+    mask: u64,
+    fields: &mut Vec<Field>,
+) -> usize {
     fields.clear();
     let mut i = s;
     loop {
-        let (val, kind, j) = match scan_number(buf, i, limit, delim) {
+        let k = fields.len();
+        let scan = k >= 64 || (mask >> k) & 1 == 1;
+        let (val, kind, j) = match scan.then(|| scan_number(buf, i, limit, delim)).flatten() {
             Some((m, f, j)) => (scaled(m, f), FIELD_NUMBER, j),
+            None if !scan => {
+                // a column no row parser reads: only its end (parsed from the text if asked)
+                let j = field_end(buf, i, limit, delim);
+                (0.0, if j == i { FIELD_EMPTY } else { FIELD_OTHER }, j)
+            }
             None => {
                 let j = buf
                     .get(i..limit)
@@ -206,6 +221,35 @@ fn scan_fields(buf: &[u8], s: usize, limit: usize, delim: u8, fields: &mut Vec<F
         }
         i = j + 1;
     }
+}
+
+/// The first `delim`, `\n` or `\r` byte at or after `i` in `buf[..limit]`, or `limit`: eight
+/// bytes at a time (fields are short: cheaper than a `memchr3` call).
+#[inline(always)]
+fn field_end(buf: &[u8], mut i: usize, limit: usize, delim: u8) -> usize {
+    let limit = limit.min(buf.len());
+    // High bit of each byte set exactly where `x` has a zero byte (no carries, no false hits).
+    let zero = |x: u64| !(((x & LOW7).wrapping_add(LOW7)) | x | LOW7);
+    let (pd, pl, pc) = (
+        u64::from_le_bytes([delim; 8]),
+        u64::from_le_bytes([LF; 8]),
+        u64::from_le_bytes([CR; 8]),
+    );
+    while let Some(chunk) = buf.get(i..i + 8).filter(|_| i + 8 <= limit) {
+        let w = u64::from_le_bytes(chunk.try_into().unwrap_or([0; 8]));
+        let m = zero(w ^ pd) | zero(w ^ pl) | zero(w ^ pc);
+        if m != 0 {
+            return i + (m.trailing_zeros() as usize >> 3);
+        }
+        i += 8;
+    }
+    while let Some(&c) = buf.get(i).filter(|_| i < limit) {
+        if c == delim || c == LF || c == CR {
+            return i;
+        }
+        i += 1;
+    }
+    limit.max(i)
 }
 
 /// `m / 10^f` for an integer `|m| <= 2^53` and `f <= 22`: both operands are exact, so the one
@@ -439,6 +483,10 @@ pub(crate) struct Table {
     fields: Vec<Field>,
     /// Data rows are scanned for numbers while they are split (see [`Table::set_numeric`]).
     numeric: bool,
+    /// Bit `k`: field `k` is scanned for a number (see [`Table::set_scan_mask`]).
+    scan_mask: u64,
+    /// Length of the file in bytes, when it is a plain file (for [`Table::rows_hint`]).
+    file_len: Option<u64>,
     prev_line: Range<usize>,
     cur_line: u64,
     // ----- both
@@ -469,7 +517,11 @@ impl Table {
     /// Open a file.
     pub(crate) fn open(path: &Path, format: Format) -> Result<Table> {
         let (input, gz) = open_file(path)?;
-        Table::new(input, path.to_path_buf(), gz, format)
+        let mut t = Table::new(input, path.to_path_buf(), gz, format)?;
+        if !gz {
+            t.file_len = std::fs::metadata(path).ok().map(|m| m.len());
+        }
+        Ok(t)
     }
 
     /// Wrap a stream; `gz` only selects the error kind for read failures.
@@ -495,6 +547,8 @@ impl Table {
             cur: 0..0,
             fields: Vec::with_capacity(32),
             numeric: false,
+            scan_mask: u64::MAX,
+            file_len: None,
             prev_line: 0..0,
             cur_line: 1,
             has_cur: false,
@@ -617,7 +671,14 @@ impl Table {
             if let Some(c) = first.filter(|&c| self.numeric && c != LF && c != CR) {
                 if Some(c) != self.comment {
                     let mut fields = std::mem::take(&mut self.fields);
-                    let j = scan_fields(&self.buf, s, self.end, self.delimiter, &mut fields);
+                    let j = scan_fields(
+                        &self.buf,
+                        s,
+                        self.end,
+                        self.delimiter,
+                        self.scan_mask,
+                        &mut fields,
+                    );
                     self.fields = fields;
                     let at = self.buf.get(j).copied().filter(|_| j < self.end);
                     let after = self.buf.get(j + 1).copied().filter(|_| j + 1 < self.end);
@@ -726,11 +787,34 @@ impl Table {
         // A local vector: its stores cannot alias the table's fields.
         let mut fields = std::mem::take(&mut self.fields);
         if self.numeric {
-            scan_fields(&self.buf, s, e, self.delimiter, &mut fields);
+            scan_fields(&self.buf, s, e, self.delimiter, self.scan_mask, &mut fields);
         } else {
             split_fields(&self.buf[s..e], s, self.delimiter, &mut fields);
         }
         self.fields = fields;
+    }
+
+    /// About how many lines the rest of a plain file holds (its length over the mean length of
+    /// the lines in the buffer, a few percent over), to reserve memory for the rows; 0 when
+    /// unknown (a stream, gzip, no line end read yet).
+    pub(crate) fn rows_hint(&self) -> usize {
+        let Some(len) = self.file_len else {
+            return 0;
+        };
+        let data = self.buf.get(self.pos..self.end).unwrap_or(&[]);
+        let lines = memchr::memchr_iter(LF, data).count();
+        if lines == 0 {
+            return 0;
+        }
+        let per_line = data.len() as f64 / lines as f64;
+        (len as f64 / per_line * 1.03) as usize + 16
+    }
+
+    /// Scan only the fields whose bit is set (bit `k` for field `k`; fields from the 65th on are
+    /// always scanned) for numbers; the others are parsed from their text when asked for,
+    /// which gives the same values and errors. Takes effect from the next record on.
+    pub(crate) fn set_scan_mask(&mut self, mask: u64) {
+        self.scan_mask = mask;
     }
 
     /// From the next record on, scan the fields for numbers while splitting (data rows). Only
@@ -1205,6 +1289,18 @@ pub(crate) trait RowParser {
     fn time_index(&self) -> usize;
     /// Parse the current record; `Ok(None)` skips the record silently.
     fn parse(&self, table: &Table) -> Result<Option<Parsed<Self::Row>>>;
+    /// The fields [`RowParser::parse`] reads, as a mask for [`Table::set_scan_mask`]
+    /// (default: all).
+    fn scan_mask(&self) -> u64 {
+        u64::MAX
+    }
+}
+
+/// The scan mask of these columns (see [`Table::set_scan_mask`]).
+pub(crate) fn mask_of(cols: impl IntoIterator<Item = usize>) -> u64 {
+    cols.into_iter()
+        .filter(|&c| c < 64)
+        .fold(0, |m, c| m | (1u64 << c))
 }
 
 /// The generic reading loop: field-count check, parsing, time checks, error policy.
@@ -1232,6 +1328,7 @@ impl<P: fmt::Debug> fmt::Debug for Engine<P> {
 impl<P: RowParser> Engine<P> {
     pub(crate) fn new(mut table: Table, parser: P, opts: &ReadOptions, require_rows: bool) -> Self {
         table.set_numeric();
+        table.set_scan_mask(parser.scan_mask());
         let check = TimeCheck::new(table.path().to_path_buf(), opts);
         Engine {
             table,
@@ -1339,6 +1436,46 @@ mod tests {
             (Some(x), Some(y)) => x.to_bits() == y.to_bits(),
             (None, None) => true,
             _ => false,
+        }
+    }
+
+    /// A field's end found eight bytes at a time is the first delimiter, `\n` or `\r` (or the
+    /// limit), and a scan mask changes no field's bounds, only which values are taken on the way.
+    #[test]
+    fn field_end_and_scan_mask_keep_the_field_bounds() {
+        let mut g = Gen(0x2545_f491_4f6c_dd1d);
+        let alphabet = b"0123456789.-e,;,\r\n x";
+        for _ in 0..50_000 {
+            let len = g.below(40) as usize;
+            let buf: Vec<u8> = (0..len)
+                .map(|_| alphabet[g.below(alphabet.len() as u64) as usize])
+                .collect();
+            let delim = if g.below(2) == 0 { b',' } else { b';' };
+            let start = g.below(len as u64 + 1) as usize;
+            let limit = start + g.below((len - start) as u64 + 1) as usize;
+            let slow = (start..limit)
+                .find(|&j| matches!(buf[j], b'\n' | b'\r') || buf[j] == delim)
+                .unwrap_or(limit);
+            assert_eq!(
+                field_end(&buf, start, limit, delim),
+                slow,
+                "{buf:?} {start} {limit}"
+            );
+            let (mut all, mut some) = (Vec::new(), Vec::new());
+            let mask = g.next();
+            let end_all = scan_fields(&buf, start, limit, delim, u64::MAX, &mut all);
+            let end_some = scan_fields(&buf, start, limit, delim, mask, &mut some);
+            assert_eq!(end_all, end_some);
+            assert_eq!(all.len(), some.len());
+            for (k, (a, b)) in all.iter().zip(&some).enumerate() {
+                assert_eq!(a.next, b.next, "field {k} of {buf:?}");
+                if (mask >> k) & 1 == 1 {
+                    assert_eq!((a.kind, a.val.to_bits()), (b.kind, b.val.to_bits()));
+                } else {
+                    // unscanned: empty or parsed from the text on demand
+                    assert_eq!(b.kind == FIELD_EMPTY, a.kind == FIELD_EMPTY, "field {k}");
+                }
+            }
         }
     }
 

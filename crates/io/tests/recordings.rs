@@ -523,3 +523,82 @@ fn meta_accessors_are_tolerant() {
     assert_eq!(m.frames_text().as_deref(), Some("FRD body"));
     assert_eq!(m.sensor_frame(), None);
 }
+
+/// GIVEN an IMU file whose magnetometer column holds a word and a truth file whose roll column
+/// does, WHEN they are read whole, THEN the error names the field; WHEN they are read without
+/// those columns, THEN every row is read with the same values as the other columns hold, and
+/// the columns are `None`.
+#[test]
+fn columns_a_caller_drops_are_neither_parsed_nor_checked() {
+    let dir = tempfile::tempdir().expect("tmp");
+    let imu = dir.path().join("imu.csv");
+    let mut text = String::from("t_s,gyr_x,gyr_y,gyr_z,acc_x,acc_y,acc_z,mag_x,mag_y,mag_z\n");
+    for i in 0..50 {
+        let mag = if i == 7 { "loose" } else { "15.5" };
+        text.push_str(&format!(
+            "{}.01,0.1,0.2,0.3,0.4,0.5,-9.8,{mag},-1e-3,2\n",
+            i
+        ));
+    }
+    std::fs::write(&imu, &text).expect("write");
+    let err = ImuReader::open(&imu).expect("open").read_all();
+    let msg = format!("{}", err.expect_err("a word in mag_x"));
+    assert!(
+        msg.contains("imu.csv:9:8") && msg.contains("mag_x"),
+        "{msg}"
+    );
+    let r = ImuReader::open(&imu).expect("open").without_mag();
+    assert!(!r.has_mag());
+    let (rows, rep) = r.read_all().expect("read without mag");
+    assert_eq!(rows.len(), 50);
+    assert!(rep.is_clean(), "{rep}");
+    assert!(rows.iter().all(|r| r.mag.is_none()));
+    assert_eq!(rows[7].acc_m_s2, [0.4, 0.5, -9.8]);
+    assert_eq!(rows[49].t_s, 49.01);
+
+    let truth = dir.path().join("truth.csv");
+    let mut text = String::from("t_s,qw,qx,qy,qz,roll_deg,pitch_deg,yaw_deg\n");
+    for i in 0..20 {
+        let roll = if i == 3 { "n/a" } else { "0" };
+        text.push_str(&format!("{i},1,0,0,0,{roll},0,0\n"));
+    }
+    std::fs::write(&truth, &text).expect("write");
+    let err = TruthReader::open(&truth).expect("open").read_all();
+    let msg = format!("{}", err.expect_err("a word in roll_deg"));
+    assert!(
+        msg.contains("truth.csv:5:6") && msg.contains("roll_deg"),
+        "{msg}"
+    );
+    let (rows, _) = TruthReader::open(&truth)
+        .expect("open")
+        .without_euler()
+        .read_all()
+        .expect("read without Euler angles");
+    assert_eq!(rows.len(), 20);
+    assert!(rows.iter().all(|r| r.euler_deg.is_none()));
+    assert_eq!(rows[3].q_wxyz, Some([1.0, 0.0, 0.0, 0.0]));
+}
+
+/// The number of rows a plain file holds is estimated from its length (to reserve memory):
+/// within a few percent for rows of a steady length; 0 for gzip, whose length says nothing.
+#[test]
+fn rows_hint_estimates_the_rows_of_a_plain_file() {
+    let dir = tempfile::tempdir().expect("tmp");
+    for (name, n) in [("a.csv", 20_000), ("b.csv", 40), ("c.csv.gz", 5_000)] {
+        let rows = sample_imu(n, true);
+        let p = dir.path().join(name);
+        let mut w = ImuWriter::create(&p, true).expect("create");
+        w.write_all(&rows).expect("write");
+        w.finish().expect("finish");
+        let r = ImuReader::open(&p).expect("open");
+        let hint = r.rows_hint();
+        if name.ends_with(".gz") {
+            assert_eq!(hint, 0, "{name}");
+        } else {
+            assert!(
+                hint >= n && (hint as f64) < 1.15 * n as f64 + 20.0,
+                "{name}: {hint} for {n}"
+            );
+        }
+    }
+}

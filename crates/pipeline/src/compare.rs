@@ -30,9 +30,8 @@ use cascade_ahrs::{Flags, Mode};
 use cascade_ahrs_baselines::{all_filters, AttitudeFilter, Cascade, FilterOptions, Sample};
 use cascade_ahrs_eval::plot::{plot_angles, Series};
 use cascade_ahrs_eval::{
-    consistency_metrics, paper_metrics, recording_evaluation, recording_metrics,
-    ConsistencyMetrics, ConsistencyOptions, EstExtra, EstSample, FaultWindow, PaperMetrics,
-    RecordingOptions, RecordingSeries, Stats, Table, TruthRef,
+    paper_metrics, score_recording, ConsistencyMetrics, ConsistencyOptions, EstExtra, EstSample,
+    FaultWindow, PaperMetrics, RecordingOptions, RecordingSeries, Stats, Table, TruthRef,
 };
 use cascade_ahrs_io::{GnssReader, Recording, TaggedRows};
 use cascade_ahrs_sim::{try_simulate, Profile, Scenario, SimRun};
@@ -633,20 +632,15 @@ fn score(
                 heading_absolute: true,
                 ..RecordingOptions::default()
             };
-            let (rm, series) = if keep_series {
-                recording_evaluation(&est, truth, &opts).map(|(m, s)| (m, Some(s)))
-            } else {
-                recording_metrics(&est, truth, &opts).map(|m| (m, None))
-            }
-            .with_context(|| format!("scoring against the truth of {}", input.name))?;
-            let straight = st(&pm.straight.yaw_deg, |s| s.rmse);
             let copts = ConsistencyOptions {
                 fault: input.fault,
                 true_mount_yaw_rad: input.true_mount_yaw_rad,
                 ..ConsistencyOptions::default()
             };
-            let c = consistency_metrics(&est, &est_extras(out), truth, &copts)
-                .with_context(|| format!("scoring the consistency on {}", input.name))?;
+            let (rm, series, c) =
+                score_recording(&est, &est_extras(out), truth, &opts, &copts, keep_series)
+                    .with_context(|| format!("scoring against the truth of {}", input.name))?;
+            let straight = st(&pm.straight.yaw_deg, |s| s.rmse);
             Ok((sim_record(&input.name, &pm, &rm, c), straight, series))
         }
         Truth::Recording(loaded) => {

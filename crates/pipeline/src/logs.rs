@@ -389,8 +389,9 @@ pub fn load(src: &Source) -> Result<Loaded> {
         }
     };
     // rows go straight into the replay form (no second vector of the file's rows)
-    let mut reader = cascade_ahrs_io::ImuReader::open(&imu_path)?;
-    let mut imu: Vec<ImuIn> = Vec::new();
+    // (the replay form has no magnetometer: its columns are not parsed)
+    let mut reader = cascade_ahrs_io::ImuReader::open(&imu_path)?.without_mag();
+    let mut imu: Vec<ImuIn> = Vec::with_capacity(reader.rows_hint());
     while let Some(r) = reader.next_tagged() {
         imu.push(imu_in(&r?.0, &mount));
     }
@@ -445,8 +446,9 @@ pub fn load(src: &Source) -> Result<Loaded> {
 }
 
 fn read_truth(rec: &Recording) -> Result<Option<Vec<TruthRow>>> {
+    // (scored from the quaternion: the Euler columns are not parsed)
     match rec.truth()? {
-        Some(r) => Ok(Some(r.read_all()?.0)),
+        Some(r) => Ok(Some(r.without_euler().read_all()?.0)),
         None => Ok(None),
     }
 }
@@ -660,12 +662,6 @@ pub fn score(
         ..RecordingOptions::default()
     };
     let truth = truth_refs(truth, &l.mount);
-    let scored = if keep_series {
-        cascade_ahrs_eval::recording_evaluation(est, &truth, &opts).map(|(m, s)| (m, Some(s)))
-    } else {
-        cascade_ahrs_eval::recording_metrics(est, &truth, &opts).map(|m| (m, None))
-    };
-    let (metrics, series) = scored.with_context(|| format!("scoring {}", l.name))?;
     let copts = ConsistencyOptions {
         frd_like: l.frd_like,
         heading_absolute,
@@ -673,9 +669,10 @@ pub fn score(
         true_mount_yaw_rad: l.true_mount_yaw_rad,
         ..ConsistencyOptions::default()
     };
-    let consistency = cascade_ahrs_eval::consistency_metrics(est, extra, &truth, &copts)
-        .with_context(|| format!("scoring the consistency of {}", l.name))?;
-    Ok((metrics, series, consistency))
+    Ok(
+        cascade_ahrs_eval::score_recording(est, extra, &truth, &opts, &copts, keep_series)
+            .with_context(|| format!("scoring {}", l.name))?,
+    )
 }
 
 #[cfg(test)]
