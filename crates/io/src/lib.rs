@@ -3,7 +3,10 @@
 //! * **Recordings** in the layout of `shared/data/README.md` ([`Recording`], [`ImuReader`],
 //!   [`GnssReader`], [`TruthReader`], [`Meta`]): a folder with `imu.csv`, optional `gnss.csv`,
 //!   `truth.csv` (each plain or `.csv.gz`, the plain one preferred) and `meta.json`. Readers
-//!   stream with bounded memory and find columns by header name.
+//!   stream with bounded memory and find columns by header name; the columns a reader does
+//!   not use are skipped, not parsed (`ImuReader::without_mag`, `TruthReader::without_euler`
+//!   for callers that need neither), and `TaggedRows::rows_hint` estimates a plain file's
+//!   rows to reserve memory for them.
 //! * **User logs** through a TOML description ([`LogLayout`]): delimiter, header, columns by name
 //!   or index, units, accelerometer sign, mount rotation; output in SI units, FRD body frame.
 //! * **Time faults** ([`TimeCheck`], [`TimeFault`], [`ReadReport`]): every parsed row is passed
