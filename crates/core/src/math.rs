@@ -437,8 +437,16 @@ pub fn rotation_exp<T: Real>(phi: &Vec3<T>) -> Mat3<T> {
 }
 
 /// Wrap an angle to `(−π, π]` (the one place angles are wrapped, R-22).
+///
+/// Out of line: inlined at each of its calls it cost the Cortex-M7 build 6 KB of flash
+/// and more instructions, not fewer (firmware/README.md).
+#[inline(never)]
 pub fn wrap_pi<T: Real>(a: T) -> T {
     if !a.is_finite() {
+        return a;
+    }
+    // already in (−π, π] (most calls): what the formula below returns for it, bit for bit
+    if a > -T::PI && a <= T::PI {
         return a;
     }
     let two_pi = T::TWO * T::PI;
@@ -480,7 +488,9 @@ pub fn perp_projector<T: Real>(x: &Vec3<T>, s: T) -> Mat3<T> {
 
 /// Roll and pitch from the third row `x = Cᵀe3` (eq. 2 with R-04, eq. 3 with R-05).
 ///
-/// Never NaN for a finite, non-zero `x`, whatever its norm.
+/// Never NaN for a finite, non-zero `x`, whatever its norm. Out of line, as
+/// [`wrap_pi`] (−0.3 KB of flash in f64, −1 KB in f32, the same instructions).
+#[inline(never)]
 pub fn roll_pitch_from_down<T: Real>(x: &Vec3<T>) -> (T, T) {
     let roll = x.0[1].atan2(x.0[2]);
     let pitch = (-x.0[0]).atan2(x.0[1].hypot(x.0[2]));
@@ -658,6 +668,53 @@ mod tests {
         let b = -179f64.to_radians();
         assert!((wrap_pi(a - b) - (-2f64.to_radians())).abs() < 1e-12);
         assert!((wrap_pi(b + 2f64.to_radians()) - (-177f64).to_radians()).abs() < 1e-12);
+    }
+
+    /// The early return for an angle already in (−π, π] gives what the wrapping formula
+    /// gives, bit for bit, in f64 and f32: next to ±π and 0, and over a sweep.
+    #[test]
+    fn wrap_shortcut_equals_the_formula() {
+        fn formula<T: Real>(a: T) -> T {
+            let two_pi = T::TWO * T::PI;
+            let mut w = a - two_pi * ((a + T::PI) / two_pi).floor();
+            if w <= -T::PI {
+                w += two_pi;
+            }
+            if w > T::PI {
+                w -= two_pi;
+            }
+            w
+        }
+        let pi = core::f64::consts::PI;
+        let pf = core::f32::consts::PI;
+        let check = |a: f64| {
+            if a > -pi && a <= pi {
+                assert_eq!(wrap_pi(a).to_bits(), formula(a).to_bits(), "{a:e}");
+            }
+            let a32 = a as f32;
+            if a32 > -pf && a32 <= pf {
+                assert_eq!(wrap_pi(a32).to_bits(), formula(a32).to_bits(), "{a32:e}");
+            }
+        };
+        for a in [pi, -pi, 0.0, -0.0, 1e-300, -1e-300] {
+            check(a);
+        }
+        for k in 1..64u64 {
+            check(f64::from_bits(pi.to_bits() - k));
+            check(-f64::from_bits(pi.to_bits() - k));
+        }
+        for i in 0..200_000 {
+            check(-pi + 2.0 * pi * (i as f64 + 0.5) / 200_000.0);
+        }
+        for k in 1..64u32 {
+            for a in [
+                f32::from_bits(pf.to_bits() - k),
+                -f32::from_bits(pf.to_bits() - k),
+                pf,
+            ] {
+                assert_eq!(wrap_pi(a).to_bits(), formula(a).to_bits(), "{a:e}");
+            }
+        }
     }
 
     #[test]

@@ -144,6 +144,10 @@ pub fn wrap_pi(a: f64) -> f64 {
     if !a.is_finite() {
         return f64::NAN;
     }
+    // already in (−π, π] (most calls): what the formula below returns for it, bit for bit
+    if a > -PI && a <= PI {
+        return a;
+    }
     let two_pi = 2.0 * PI;
     let mut r = a - two_pi * ((a + PI) / two_pi).floor(); // in [−π, π) up to rounding
     if r <= -PI {
