@@ -141,6 +141,7 @@ impl<T: Real> HeadingFilter<T> {
     }
 
     /// Re-open the heading variance by `var` rad² (after a gap), capped at π².
+    #[inline(never)] // fewer instructions and less flash (firmware/README.md)
     pub fn inflate(&mut self, var: T) {
         let cov = &mut self.state.cov;
         cov[0][0] += var;
