@@ -933,6 +933,29 @@ impl Params {
             dt_s.is_finite() && (SAMPLE_PERIOD_MIN_S..=1.0).contains(&dt_s),
             "[1e-5, 1] s (1 Hz to 100 kHz: the rates the bounds below are derived for)",
         )?;
+        // A build without the full tilt covariance keeps only the structured form: exact
+        // propagation, a unit state, no R-07 term (the paper mode needs the feature).
+        #[cfg(not(feature = "full-covariance"))]
+        {
+            check(
+                "tilt_propagation",
+                0.0,
+                self.tilt_propagation == TiltPropagation::Exact,
+                "\"exact\" in a build without the `full-covariance` feature",
+            )?;
+            check(
+                "normalize_tilt",
+                0.0,
+                self.normalize_tilt,
+                "true in a build without the `full-covariance` feature",
+            )?;
+            check(
+                "tilt_bias_uncertainty",
+                1.0,
+                !self.tilt_bias_uncertainty,
+                "false in a build without the `full-covariance` feature",
+            )?;
+        }
         check(
             "gravity_m_s2",
             self.gravity_m_s2,
@@ -1307,6 +1330,50 @@ pub fn butterworth_noise_gain(tau_s: f64, dt_s: f64) -> f64 {
 
 #[cfg(test)]
 mod tests {
+
+    /// GIVEN a build without the `full-covariance` feature (the firmware), WHEN the
+    /// parameters need the full tilt covariance (the paper mode, first-order propagation,
+    /// no normalisation, the R-07 term), THEN they are rejected by name; the defaults pass.
+    #[cfg(not(feature = "full-covariance"))]
+    #[test]
+    fn a_build_without_the_full_covariance_takes_only_the_structured_form() {
+        assert!(Params::default().validate(0.01).is_ok());
+        let e = Params::paper()
+            .validate(0.01)
+            .expect_err("the paper mode needs the feature");
+        assert!([
+            "tilt_propagation",
+            "normalize_tilt",
+            "tilt_bias_uncertainty"
+        ]
+        .contains(&e.field));
+        for (p, field) in [
+            (
+                Params {
+                    tilt_propagation: TiltPropagation::FirstOrder,
+                    ..Params::default()
+                },
+                "tilt_propagation",
+            ),
+            (
+                Params {
+                    normalize_tilt: false,
+                    ..Params::default()
+                },
+                "normalize_tilt",
+            ),
+            (
+                Params {
+                    tilt_bias_uncertainty: true,
+                    ..Params::default()
+                },
+                "tilt_bias_uncertainty",
+            ),
+        ] {
+            assert_eq!(p.validate(0.01).map_err(|e| e.field), Err(field));
+        }
+    }
+
     // the closed form equals the sum of the squared impulse response
     #[test]
     fn butterworth_noise_gain_is_the_impulse_response_energy() {
@@ -1675,7 +1742,12 @@ mod tests {
         };
         assert_eq!(edge.validate(SAMPLE_PERIOD_MIN_S), Ok(()));
         assert_eq!(edge.validate(0.1), Ok(()));
-        for p in [Params::default(), Params::paper()] {
+        // (the paper mode needs the full tilt covariance)
+        let modes = [
+            Some(Params::default()),
+            cfg!(feature = "full-covariance").then(Params::paper),
+        ];
+        for p in modes.into_iter().flatten() {
             for dt in [SAMPLE_PERIOD_MIN_S, 0.001, 0.01, 0.1] {
                 assert_eq!(p.validate(dt), Ok(()), "{dt}");
             }

@@ -19,6 +19,7 @@ const NORM_GUARD: f64 = 1e3;
 /// below this fraction of it.
 const EXTRA_FLUSH: f64 = 1e-2;
 /// Largest covariance element kept (numerical guard for diverging runs).
+#[cfg(feature = "full-covariance")]
 const COV_CEILING: f64 = 1e6;
 /// Variance per component of a down vector about which nothing is known (a unit vector
 /// in any direction): the ceiling of [`TiltFilter::reopen`].
@@ -74,6 +75,7 @@ fn butterworth_start<T: Real>(y: &Vec3<T>, ba: &[T; 3]) -> [Vec3<T>; 2] {
     [y.scale(T::ONE - b0), y.scale(b0 - a2)]
 }
 
+#[cfg(feature = "full-covariance")]
 fn cap<T: Real>(p: &Params, m: Mat3<T>) -> Mat3<T> {
     if p.normalize_tilt {
         // a unit state keeps P bounded: the guard is only needed without normalisation
@@ -92,7 +94,10 @@ const GRAVITY_GATE: f64 = 13.82;
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub enum TiltCovariance<T> {
     /// The full symmetric matrix: first-order propagation (eq. 14, not a rotation),
-    /// the R-07 bias term or an unnormalised state make `P1` a general matrix.
+    /// the R-07 bias term or an unnormalised state make `P1` a general matrix (only with
+    /// the `full-covariance` feature, on by default: builds without it take only the
+    /// parameters that keep the structured form, see `Params::validate`).
+    #[cfg(feature = "full-covariance")]
     Full(Mat3<T>),
     /// `P1 = tangent · (I − x xᵀ) + u uᵀ + along · x xᵀ` about the state `x`, with `u ⊥ x`.
     /// The form is kept whenever `A` is a rotation (`A P Aᵀ` keeps it about `A x` with
@@ -116,6 +121,7 @@ impl<T: Real> TiltCovariance<T> {
     /// The matrix about the state `x`.
     pub fn matrix(&self, x: &Vec3<T>) -> Mat3<T> {
         match *self {
+            #[cfg(feature = "full-covariance")]
             TiltCovariance::Full(m) => m,
             TiltCovariance::Structured {
                 tangent,
@@ -132,6 +138,7 @@ impl<T: Real> TiltCovariance<T> {
     /// `tr P1`.
     pub fn trace(&self) -> T {
         match self {
+            #[cfg(feature = "full-covariance")]
             TiltCovariance::Full(m) => m.trace(),
             TiltCovariance::Structured {
                 tangent,
@@ -142,8 +149,10 @@ impl<T: Real> TiltCovariance<T> {
     }
 
     /// Trace of the part across the state `x`: `tr((I − x xᵀ) P1)`.
+    #[cfg_attr(not(feature = "full-covariance"), allow(unused_variables))]
     fn trace_across(&self, x: &Vec3<T>) -> T {
         match self {
+            #[cfg(feature = "full-covariance")]
             TiltCovariance::Full(m) => m.trace() - x.dot(&m.mul_vec(x)),
             TiltCovariance::Structured { tangent, extra, .. } => {
                 *tangent + *tangent + extra.norm_sq()
@@ -152,8 +161,10 @@ impl<T: Real> TiltCovariance<T> {
     }
 
     /// `P1 + v (I − x xᵀ)`.
+    #[cfg_attr(not(feature = "full-covariance"), allow(unused_variables))]
     fn add_across(&self, x: &Vec3<T>, v: T) -> Self {
         match *self {
+            #[cfg(feature = "full-covariance")]
             TiltCovariance::Full(m) => TiltCovariance::Full(m + crate::math::perp_projector(x, v)),
             TiltCovariance::Structured {
                 tangent,
@@ -170,6 +181,7 @@ impl<T: Real> TiltCovariance<T> {
     /// `P1 + v I`.
     fn add_identity(&self, v: T) -> Self {
         match *self {
+            #[cfg(feature = "full-covariance")]
             TiltCovariance::Full(m) => TiltCovariance::Full(m + Mat3::diag(v)),
             TiltCovariance::Structured {
                 tangent,
@@ -212,7 +224,23 @@ fn merge_rank_one<T: Real>(u: &Vec3<T>, d: &Vec3<T>) -> (Vec3<T>, T) {
     (u.scale(p / n) + d.scale(q / n), l2)
 }
 
+/// `init_var · I` in the form the parameters allow.
+fn initial_covariance<T: Real>(p: &Params, init_var: T) -> TiltCovariance<T> {
+    #[cfg(feature = "full-covariance")]
+    if !structured(p) {
+        return TiltCovariance::Full(Mat3::diag(init_var));
+    }
+    // (without the feature, `Params::validate` takes only parameters that keep this form)
+    let _ = p;
+    TiltCovariance::Structured {
+        tangent: init_var,
+        extra: Vec3::zero(),
+        along: init_var,
+    }
+}
+
 /// The covariance form the parameters allow (see [`TiltCovariance`]).
+#[cfg(feature = "full-covariance")]
 fn structured(p: &Params) -> bool {
     p.tilt_propagation == TiltPropagation::Exact && !p.tilt_bias_uncertainty && p.normalize_tilt
 }
@@ -260,15 +288,7 @@ impl<T: Real> TiltState<T> {
     pub fn new(p: &Params, init_var: T) -> Self {
         TiltState {
             down: Vec3::e3(),
-            cov: if structured(p) {
-                TiltCovariance::Structured {
-                    tangent: init_var,
-                    extra: Vec3::zero(),
-                    along: init_var,
-                }
-            } else {
-                TiltCovariance::Full(Mat3::diag(init_var))
-            },
+            cov: initial_covariance(p, init_var),
             accel_ext_m_s2: Vec3::zero(),
             adaptive_noise: T::ZERO,
             innovation_m_s2: Vec3::zero(),
@@ -339,6 +359,7 @@ impl<T: Real> TiltFilter<T> {
         let x = self.state.down;
         let d = x.cross(delta_bias).scale(horizon_s);
         self.state.cov = match self.state.cov {
+            #[cfg(feature = "full-covariance")]
             TiltCovariance::Full(m) => TiltCovariance::Full(m + d.outer(&d)),
             TiltCovariance::Structured {
                 tangent,
@@ -446,6 +467,7 @@ impl<T: Real> TiltFilter<T> {
                     along: along.max(floor),
                 }
             }
+            #[cfg(feature = "full-covariance")]
             TiltCovariance::Full(m) => {
                 let mut q = crate::math::perp_projector(&x, rate_var);
                 if p.tilt_bias_uncertainty {
@@ -682,6 +704,7 @@ impl<T: Real> TiltFilter<T> {
                 };
                 (guard(p, x + ke), cov)
             }
+            #[cfg(feature = "full-covariance")]
             TiltCovariance::Full(m) => {
                 let sm = m.scale(g * g) + Mat3::diag(r1);
                 let Some(sm_inv) = sm.inverse_sym() else {
@@ -730,6 +753,7 @@ impl<T: Real> TiltFilter<T> {
             let room = (T::from_f64(LOST_VAR) - self.state.cov.trace() * T::HALF).max(T::ZERO);
             let open = ((seen - predicted) / (T::TWO * g * g)).min(room);
             self.state.cov = match self.state.cov.add_across(&x, open) {
+                #[cfg(feature = "full-covariance")]
                 TiltCovariance::Full(m) => TiltCovariance::Full(cap(p, m)),
                 structured => structured,
             };
@@ -830,6 +854,7 @@ mod tests {
     // structured form following x when the update moves it (the full matrix stays put),
     // and, after an inflation onto an existing extra direction, by the spread of the
     // smaller eigenvalue over the tangent plane. Measured: 5e-5 rad, 0.4 % of tr P.
+    #[cfg(feature = "full-covariance")]
     #[test]
     fn structured_covariance_matches_the_full_matrix() {
         let (p, c) = setup();
