@@ -334,6 +334,7 @@ impl<T: Real> HeadingAid<T> {
         None
     }
 
+    #[inline(never)] // less flash, fewer instructions (firmware/README.md)
     fn push_fix(&mut self, t: f64, v: [T; 2]) {
         let s = &mut self.state;
         if s.fixes_len > 0 && t <= s.fixes[(s.fixes_head % FIX_LEN + FIX_LEN - 1) % FIX_LEN].0 {
@@ -391,6 +392,7 @@ impl<T: Real> HeadingAid<T> {
         Some((a, fbar, var_a, var_f, hk.chi_rad))
     }
 
+    #[inline(never)] // less flash, fewer instructions (firmware/README.md)
     fn propagate_offset(&mut self, p: &Params, t: f64) {
         let s = &mut self.state;
         if s.offset_t_s.is_finite() && t > s.offset_t_s {
