@@ -641,7 +641,11 @@ impl<T: Real> TiltFilter<T> {
         let ee = e.norm_sq();
         let min_angle = T::from_f64(REST_MIN_ANGLE_RAD) * g;
         if at_rest && ee > T::from_f64(REST_GATE) * (tr_hph + tr_ra) && ee > min_angle * min_angle {
-            s.cov = s.cov.add_identity(ee / (g * g));
+            // at most to a direction about which nothing is known, as `reopen` (f32
+            // readings of 1e15 m/s² at rest opened it to 1e28 and the first-order step then
+            // to ∞; found by fuzzing)
+            let room = (T::from_f64(LOST_VAR) - s.cov.trace() * T::HALF).max(T::ZERO);
+            s.cov = s.cov.add_identity((ee / (g * g)).min(room));
             out.reopened = true;
         }
         // eq. 23 with R_acc = S I (eq. 25), optional α inflation (§4.3).
