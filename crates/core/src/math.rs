@@ -445,10 +445,16 @@ pub fn wrap_pi<T: Real>(a: T) -> T {
     if !a.is_finite() {
         return a;
     }
-    // already in (−π, π] (most calls): what the formula below returns for it, bit for bit
+    // already in (−π, π] (most calls): what the formula returns for it, bit for bit
     if a > -T::PI && a <= T::PI {
         return a;
     }
+    wrap_formula(a)
+}
+
+/// The wrapping of [`wrap_pi`] for any finite angle.
+#[inline]
+fn wrap_formula<T: Real>(a: T) -> T {
     let two_pi = T::TWO * T::PI;
     let mut w = a - two_pi * ((a + T::PI) / two_pi).floor();
     // `w` is in [−π, π); map −π to +π.
@@ -674,17 +680,8 @@ mod tests {
     /// gives, bit for bit, in f64 and f32: next to ±π and 0, and over a sweep.
     #[test]
     fn wrap_shortcut_equals_the_formula() {
-        fn formula<T: Real>(a: T) -> T {
-            let two_pi = T::TWO * T::PI;
-            let mut w = a - two_pi * ((a + T::PI) / two_pi).floor();
-            if w <= -T::PI {
-                w += two_pi;
-            }
-            if w > T::PI {
-                w -= two_pi;
-            }
-            w
-        }
+        let formula = wrap_formula::<f64>;
+        let formula32 = wrap_formula::<f32>;
         let pi = core::f64::consts::PI;
         let pf = core::f32::consts::PI;
         let check = |a: f64| {
@@ -693,7 +690,7 @@ mod tests {
             }
             let a32 = a as f32;
             if a32 > -pf && a32 <= pf {
-                assert_eq!(wrap_pi(a32).to_bits(), formula(a32).to_bits(), "{a32:e}");
+                assert_eq!(wrap_pi(a32).to_bits(), formula32(a32).to_bits(), "{a32:e}");
             }
         };
         for a in [pi, -pi, 0.0, -0.0, 1e-300, -1e-300] {
@@ -712,7 +709,7 @@ mod tests {
                 -f32::from_bits(pf.to_bits() - k),
                 pf,
             ] {
-                assert_eq!(wrap_pi(a).to_bits(), formula(a).to_bits(), "{a:e}");
+                assert_eq!(wrap_pi(a).to_bits(), formula32(a).to_bits(), "{a:e}");
             }
         }
     }
