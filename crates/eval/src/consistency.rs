@@ -245,9 +245,15 @@ pub fn consistency_metrics(
         est,
         extra,
         truth,
-        &truth_geometry(truth, opts.frd_like),
+        &truth_geometry(truth, needs_roll_pitch(opts)),
         opts,
     )
+}
+
+/// Whether the metrics use the truth's roll and pitch: the NEES of an FRD-like frame, and
+/// the overconfidence after a fault (its σ of the inclination takes the true pitch).
+pub(crate) fn needs_roll_pitch(opts: &ConsistencyOptions) -> bool {
+    opts.frd_like || opts.fault.is_some()
 }
 
 fn validate(

@@ -525,7 +525,7 @@ pub fn recording_metrics(
 }
 
 /// The geometry of every truth row (`None` for an invalid reference row), roll and pitch
-/// only for an FRD-like sensor frame.
+/// only where a metric uses them (else NaN).
 pub(crate) fn truth_geometry(truth: &[TruthRef], frd_like: bool) -> Vec<Option<TruthGeometry>> {
     truth
         .iter()
@@ -555,7 +555,8 @@ pub fn score_recording(
     ),
     EvalError,
 > {
-    let geom = truth_geometry(truth, opts.frd_like || consistency.frd_like);
+    let roll_pitch = opts.frd_like || crate::consistency::needs_roll_pitch(consistency);
+    let geom = truth_geometry(truth, roll_pitch);
     let e = evaluate(est, truth, &geom, opts, keep_series)?;
     let c = crate::consistency::consistency_with(est, extra, truth, &geom, consistency)?;
     Ok((e.metrics, e.series, c))

@@ -379,6 +379,8 @@ fn one_call_scoring_equals_the_separate_calls() {
         let m4 = recording_metrics(&est, &truth, &opts).unwrap_or_else(|e| panic!("{e}"));
         assert_eq!(format!("{m3:?}"), format!("{m4:?}"));
         assert!(c.nees_heading.is_some() && m.heading_deg.is_some());
+        // the overconfidence after the fault takes the true pitch in either frame
+        assert!(c.overconfidence.is_some_and(f64::is_finite), "{frd_like}");
         assert_eq!(c.nees_roll.is_some(), frd_like);
     }
 }

@@ -181,7 +181,8 @@ fn scan_number(buf: &[u8], start: usize, limit: usize, delim: u8) -> Option<(f64
 /// Split the record at `buf[s..]` at every `delim` byte up to the first `\n` or `\r` (or
 /// `limit`), taking the value of each field that is a plain number (see [`scan_number`]) on the
 /// way; only the fields whose bit is set in `mask` are scanned (from the 65th on, all), the
-/// others are left to be parsed from their text on demand. Returns where the record ends: the offset of that `\n` or `\r`, or `limit`.
+/// others are left to be parsed from their text on demand. Returns where the record ends: the
+/// offset of that `\n` or `\r`, or `limit`.
 #[inline(always)]
 fn scan_fields(
     buf: &[u8],
