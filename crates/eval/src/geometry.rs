@@ -119,6 +119,25 @@ pub fn rotation_error(a: &[[f64; 3]; 3], b: &[[f64; 3]; 3]) -> [f64; 3] {
     let v = [e(2, 1) - e(1, 2), e(0, 2) - e(2, 0), e(1, 0) - e(0, 1)];
     let angle = c.acos();
     let s = angle.sin();
+    if c < 0.0 && s < 1e-6 {
+        // near a half turn `v = 2 sin(angle) axis` vanishes: the axis from the symmetric part,
+        // (e + eᵀ)/2 = c I + (1 − c) n nᵀ, its largest diagonal for the best conditioning,
+        // and the sign from `v` where it still says one
+        let d = [0, 1, 2].map(|i| ((e(i, i) - c) / (1.0 - c)).max(0.0));
+        let i = (0..3).fold(0, |b, k| if d[k] > d[b] { k } else { b });
+        let ni = d[i].sqrt();
+        let mut n = [0, 1, 2].map(|j| {
+            if j == i {
+                ni
+            } else {
+                (e(i, j) + e(j, i)) * 0.5 / ((1.0 - c) * ni)
+            }
+        });
+        if n[0] * v[0] + n[1] * v[1] + n[2] * v[2] < 0.0 {
+            n = n.map(|x| -x);
+        }
+        return n.map(|x| x * angle);
+    }
     // v = 2 sin(angle) axis; near 0 the ratio tends to 1/2
     let k = if s > 1e-12 { angle / (2.0 * s) } else { 0.5 };
     v.map(|x| x * k)

@@ -384,3 +384,36 @@ fn one_call_scoring_equals_the_separate_calls() {
         assert_eq!(c.nees_roll.is_some(), frd_like);
     }
 }
+
+/// The attitude error rotation keeps its axis through a half turn: a heading exactly 180°
+/// off is 180° about the vertical (not 0), a roll exactly 180° off has no vertical part, and
+/// the angle stays continuous next to the half turn.
+#[test]
+fn the_error_rotation_keeps_its_axis_at_a_half_turn() {
+    use cascade_ahrs_eval::geometry::{matrix_from_euler_zyx, rotation_error};
+    let deg = f64::to_radians;
+    let norm = |v: [f64; 3]| {
+        (v[0] * v[0] + v[1] * v[1] + v[2] * v[2])
+            .sqrt()
+            .to_degrees()
+    };
+    let level = matrix_from_euler_zyx(0.0, 0.0, deg(30.0));
+    // (roll, pitch, yaw of the estimate; down component; whole angle), degrees
+    for (roll, pitch, yaw, down, angle) in [
+        (0.0, 0.0, 210.0, 180.0, 180.0),
+        (0.0, 0.0, 209.999_999, 179.999_999, 179.999_999),
+        (0.0, 0.0, 30.0 - 179.5, 179.5, 179.5),
+        (180.0, 0.0, 30.0, 0.0, 180.0),
+    ] {
+        let est = matrix_from_euler_zyx(deg(roll), deg(pitch), deg(yaw));
+        let r = rotation_error(&est, &level);
+        assert!(
+            (r[2].to_degrees().abs() - down).abs() < 1e-6,
+            "{roll} {pitch} {yaw}: {r:?}"
+        );
+        assert!(
+            (norm(r) - angle).abs() < 1e-6,
+            "{roll} {pitch} {yaw}: {r:?}"
+        );
+    }
+}
