@@ -384,3 +384,25 @@ fn compare_json_reports_the_cascades_mount_yaw() {
     assert!(num(ours, "mount_yaw_sigma_deg") > 0.0, "{ours}");
     assert!(filters["madgwick"]["mount_yaw_deg"].is_null());
 }
+
+/// GIVEN 30 min of wave motion with an unlearnt 0.3–0.5 °/s turn-on bias and GNSS
+/// velocity at 1–2 m/s (seeds 1–3), WHEN every filter runs with its defaults,
+/// THEN the cascade's inclination RMSE is below VQF's on every seed: the adaptive noise's
+/// GNSS floor keeps the wave acceleration that no turn explains in the measurement noise
+/// (measured: 1.07/1.11/1.01° against VQF's 1.16/1.14/1.16°; before that floor
+/// 1.31/1.44/1.52°).
+#[test]
+fn the_cascade_beats_vqf_on_the_ship_with_its_defaults() {
+    for seed in ["1", "2", "3"] {
+        let out = run_ok(bin().args(["compare", "ship", "--seed", seed, "--json"]));
+        let v: serde_json::Value =
+            serde_json::from_str(&out).unwrap_or_else(|e| panic!("{e}: {out}"));
+        let filters = &v[0]["filters"];
+        let ours = num(&filters["cascade-recommended"], "inclination_rmse_deg");
+        let vqf = num(&filters["vqf"], "inclination_rmse_deg");
+        assert!(
+            ours < vqf && ours < 1.2,
+            "seed {seed}: cascade {ours}° vs VQF {vqf}°"
+        );
+    }
+}

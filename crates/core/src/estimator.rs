@@ -69,6 +69,9 @@ pub struct UnturnedAccel<T> {
     pub n: u32,
     /// Gyro heading `χ` at the last fix, rad.
     pub chi_prev_rad: T,
+    /// Squared norm of what the compensation leaves of the last interval's unturned
+    /// acceleration (all of it where it is not compensated), m²/s⁴.
+    pub left_sq_m2_s4: T,
 }
 
 impl<T: Real> UnturnedAccel<T> {
@@ -78,12 +81,13 @@ impl<T: Real> UnturnedAccel<T> {
             mean_sq_m2_s4: T::ZERO,
             n: 0,
             chi_prev_rad: T::ZERO,
+            left_sq_m2_s4: T::ZERO,
         }
     }
 
     /// A fix `v` a time `dt` (s) after `vp`, gyro heading `chi` (rad) now; `noise` is the
     /// per-axis variance of the velocity difference, m²/s⁴.
-    fn update(&mut self, v: &Vec3<T>, vp: &Vec3<T>, chi: T, dt: f64, noise: T) {
+    fn update(&mut self, v: &Vec3<T>, vp: &Vec3<T>, chi: T, dt: f64, noise: T, compensate: bool) {
         let (sn, cs) = wrap_pi(chi - self.chi_prev_rad).sin_cos();
         let idt = T::from_f64(1.0 / dt);
         let r = Vec3::new(
@@ -99,7 +103,9 @@ impl<T: Real> UnturnedAccel<T> {
         } else {
             T::ZERO
         };
+        let gain = if compensate { gain } else { T::ZERO };
         self.accel_m_s2 = r.scale(gain);
+        self.left_sq_m2_s4 = r.norm_sq() * (T::ONE - gain) * (T::ONE - gain);
     }
 }
 
@@ -140,6 +146,11 @@ pub struct State<T> {
     pub last_gnss_motion_t_s: f64,
     /// Bound of the adaptive noise from the GNSS acceleration `(t_s, (m/s²)²)`.
     pub gnss_accel_cap: Option<(f64, T)>,
+    /// Per-axis variance of that acceleration's velocity-difference noise, (m/s²)².
+    pub gnss_accel_noise: T,
+    /// Mean of the adaptive noise's GNSS floor over about `bias_motion_window_s`: the
+    /// external-acceleration variance a motion window's end readings carry, (m/s²)².
+    pub floor_mean: T,
     /// The GNSS acceleration the turn term does not explain (marine and air platforms).
     pub gnss_unturned: UnturnedAccel<T>,
     /// The tilt was initialised or re-opened (gap, saturation) and no rest has
@@ -182,6 +193,8 @@ pub struct Estimator<T: Real> {
     gnss_accel: Option<(f64, Vec3<T>)>,
     last_gnss_motion_t_s: f64,
     gnss_accel_cap: Option<(f64, T)>,
+    gnss_accel_noise: T,
+    floor_mean: T,
     gnss_unturned: UnturnedAccel<T>,
     tilt_lost: bool,
     rest_anchored: bool,
@@ -216,6 +229,8 @@ impl<T: Real> Estimator<T> {
             gnss_accel: None,
             last_gnss_motion_t_s: f64::NEG_INFINITY,
             gnss_accel_cap: None,
+            gnss_accel_noise: T::ZERO,
+            floor_mean: T::ZERO,
             gnss_unturned: UnturnedAccel::new(),
             tilt_lost: false,
             rest_anchored: false,
@@ -242,6 +257,8 @@ impl<T: Real> Estimator<T> {
         self.gnss_accel = None;
         self.last_gnss_motion_t_s = f64::NEG_INFINITY;
         self.gnss_accel_cap = None;
+        self.gnss_accel_noise = T::ZERO;
+        self.floor_mean = T::ZERO;
         self.gnss_unturned = UnturnedAccel::new();
         self.tilt_lost = false;
         self.rest_anchored = false;
@@ -482,21 +499,28 @@ impl<T: Real> Estimator<T> {
         // adaptive noise's floor.
         let noise_floor = match self.gnss_accel {
             Some((ta, an)) if p.adaptive_noise_gnss_floor && t_s - ta < GNSS_ACCEL_MAX_AGE_S => {
-                let left = match (compensated, self.gnss_prev) {
-                    (true, Some((tv, v))) if p.gnss_accel_turn_rate && turn_age_ok(tv) => {
-                        an - turn_accel(
-                            &v,
-                            self.heading.state().yaw_rate_rad_s,
-                            T::from_f64(t_s - tv + p.gnss_latency_s),
-                        ) - self.gnss_unturned.accel_m_s2
+                // with the turn term: what no turn explains, from the fix interval itself
+                // (the gyro's heading change over it), less what the compensation removes
+                let left_sq = match (compensated, self.gnss_prev) {
+                    (true, Some((tv, _))) if p.gnss_accel_turn_rate && turn_age_ok(tv) => {
+                        self.gnss_unturned.left_sq_m2_s4
                     }
-                    (true, _) => Vec3::zero(),
-                    (false, _) => an,
+                    (true, _) => T::ZERO,
+                    (false, _) => an.norm_sq(),
                 };
-                (left.norm_sq() * T::from_f64(1.0 / 3.0)).min(noise_cap)
+                // less what the velocity noise alone would give (per axis)
+                (left_sq * T::from_f64(1.0 / 3.0) - self.gnss_accel_noise)
+                    .max(T::ZERO)
+                    .min(noise_cap)
             }
             _ => T::ZERO,
         };
+        if noise_cap.is_finite() && p.bias_motion_window_s > 0.0 {
+            // the floor's mean over about a motion window: the external acceleration a
+            // reading at any one instant of the motion holds (the window's two ends)
+            let b = (dt_s / p.bias_motion_window_s).min(1.0);
+            self.floor_mean += (noise_floor - self.floor_mean) * T::from_f64(b);
+        }
         if !accel_saturated {
             let up = self.tilt.update(
                 p,
@@ -525,7 +549,9 @@ impl<T: Real> Estimator<T> {
         let dt_bias = if gap { T::ZERO } else { dt };
         let bias_before = self.gyro_bias.bias();
         // motion windows: the vibration low-passed reading and the tilt filter's
-        // external-acceleration variance (bounded by GNSS where it is present)
+        // external-acceleration variance (bounded by GNSS where it is present), at least
+        // the mean GNSS floor (the variance now may be that of a quiet instant, or of a
+        // start before any fix)
         let ts = self.tilt.state();
         let motion =
             (!gap && !gyro_saturated && !accel_saturated && !at_rest).then_some(MotionInput {
@@ -534,7 +560,7 @@ impl<T: Real> Estimator<T> {
                 } else {
                     y
                 },
-                var_m2_s4: ts.adaptive_noise,
+                var_m2_s4: ts.adaptive_noise.max(self.floor_mean),
             });
         // (after a gap or a saturated reading the mean window was abandoned above)
         if !gap && !accel_saturated {
@@ -678,6 +704,13 @@ impl<T: Real> Estimator<T> {
             if v.norm_sq() > still * still {
                 self.last_gnss_motion_t_s = t_s;
             }
+            // the gyro heading at the fix's own time (stamp less latency, from the heading
+            // aid's history), not at the sample it is applied after: a fix applied a
+            // sample later must not see that sample's turn as unturned acceleration
+            let chi = self
+                .aid
+                .at(t_s - self.params.gnss_latency_s)
+                .map_or(self.aid.state().now.chi_rad, |f| f.chi_rad);
             if let Some((tp, vp)) = self.gnss_prev {
                 let dt = t_s - tp;
                 if (GNSS_ACCEL_MIN_SPACING_S..=GNSS_ACCEL_MAX_SPACING_S).contains(&dt) {
@@ -694,15 +727,15 @@ impl<T: Real> Estimator<T> {
                     let noise = T::TWO * self.coeffs.gnss_vel_var / T::from_f64(dt * dt);
                     let cap = a.norm_sq().max(last) * T::from_f64(1.0 / 3.0) + noise;
                     self.gnss_accel_cap = Some((t_s, cap));
+                    self.gnss_accel_noise = noise;
                     self.gnss_accel = Some((t_s, a));
-                    if self.params.platform != Platform::Ground {
-                        let chi = self.aid.state().now.chi_rad;
-                        self.gnss_unturned.update(&v, &vp, chi, dt, noise);
-                    }
+                    let compensate = self.params.platform != Platform::Ground;
+                    self.gnss_unturned
+                        .update(&v, &vp, chi, dt, noise, compensate);
                 }
             }
             self.gnss_prev = Some((t_s, v));
-            self.gnss_unturned.chi_prev_rad = self.aid.state().now.chi_rad;
+            self.gnss_unturned.chi_prev_rad = chi;
         }
         let mut flags = self.flags;
         if self.initialised && in_order && valid {
@@ -876,6 +909,8 @@ impl<T: Real> Estimator<T> {
             gnss_accel: self.gnss_accel,
             last_gnss_motion_t_s: self.last_gnss_motion_t_s,
             gnss_accel_cap: self.gnss_accel_cap,
+            gnss_accel_noise: self.gnss_accel_noise,
+            floor_mean: self.floor_mean,
             gnss_unturned: self.gnss_unturned,
             tilt_lost: self.tilt_lost,
             rest_anchored: self.rest_anchored,
@@ -901,6 +936,8 @@ impl<T: Real> Estimator<T> {
         self.gnss_accel = s.gnss_accel;
         self.last_gnss_motion_t_s = s.last_gnss_motion_t_s;
         self.gnss_accel_cap = s.gnss_accel_cap;
+        self.gnss_accel_noise = s.gnss_accel_noise;
+        self.floor_mean = s.floor_mean;
         self.gnss_unturned = s.gnss_unturned;
         self.tilt_lost = s.tilt_lost;
         self.rest_anchored = s.rest_anchored;
@@ -926,24 +963,37 @@ mod tests {
             u.chi_prev_rad = chi;
             chi += 0.02; // 0.1 rad/s turn
             v = Vec3::new(10.0 * chi.cos(), 10.0 * chi.sin(), 0.0);
-            u.update(&v, &vp, chi, 0.2, noise);
+            u.update(&v, &vp, chi, 0.2, noise, true);
             assert!(u.accel_m_s2.norm() < 1e-9, "{:?}", u.accel_m_s2);
+            // nor anything left for the adaptive noise's floor (like with like: no lag)
+            assert!(u.left_sq_m2_s4 < 1e-18, "{}", u.left_sq_m2_s4);
         }
         // then a surge of 2 m/s² along the track: about 2 m/s² kept
         for _ in 0..30 {
             let vp = v;
             u.chi_prev_rad = chi;
             v = v.scale((v.norm() + 0.4) / v.norm());
-            u.update(&v, &vp, chi, 0.2, noise);
+            u.update(&v, &vp, chi, 0.2, noise, true);
         }
         let a = u.accel_m_s2.norm();
         assert!(a > 1.8 && a < 2.0, "{a}");
+        // what the compensation leaves: the rest of the 2 m/s²
+        let left = u.left_sq_m2_s4.sqrt();
+        assert!((a + left - 2.0).abs() < 1e-9, "{a} + {left}");
+        // a ground vehicle does not compensate it: all of it is left, none removed
+        let mut g = u;
+        let vp = v;
+        g.chi_prev_rad = chi;
+        v = v.scale((v.norm() + 0.4) / v.norm());
+        g.update(&v, &vp, chi, 0.2, noise, false);
+        assert_eq!(g.accel_m_s2, Vec3::zero());
+        assert!((g.left_sq_m2_s4 - 4.0).abs() < 1e-9, "{}", g.left_sq_m2_s4);
         // velocity noise alone (±0.05 m/s alternating): scaled to almost nothing
         let mut w = UnturnedAccel::<f64>::new();
         for k in 0..60 {
             let e = if k % 2 == 0 { 0.05 } else { -0.05 };
             let (vp, v) = (Vec3::new(10.0 - e, 0.0, 0.0), Vec3::new(10.0 + e, 0.0, 0.0));
-            w.update(&v, &vp, 0.0, 0.2, noise);
+            w.update(&v, &vp, 0.0, 0.2, noise, true);
         }
         assert!(w.accel_m_s2.norm() < 0.05, "{:?}", w.accel_m_s2);
     }

@@ -232,11 +232,15 @@ pub struct Params {
     /// part, with the horizontal part's magnitude as its noise (extension). Default true
     /// (Paper: false).
     pub tilt_gnss_window: bool,
-    /// Where the GNSS acceleration is not removed from the reading (no heading yet, or
-    /// `gnss_accel_compensation` off), the bound of `adaptive_noise_gnss_cap` is also the
-    /// adaptive noise's floor: the reading holds at least that external acceleration, and
-    /// a sample whose innovation happens to be small is no better gravity than the
-    /// others (extension). Default true (Paper: false).
+    /// The GNSS acceleration that the reading surely holds is a floor of the adaptive
+    /// noise `S_t` (extension): all of the last velocity difference where it is not
+    /// removed (no heading yet, or `gnss_accel_compensation` off); with the turn term, what
+    /// no turn explains over that fix interval (`v_k − Rz(Δχ) v_j`, with the gyro's
+    /// heading change: like with like, no lag), less what the platform's compensation
+    /// removes. Per axis, less the velocity-difference noise `2σ_v²/Δt²`, and at most the
+    /// cap of `adaptive_noise_gnss_cap`. A sample whose innovation happens to be small is
+    /// no better gravity than the others: the innovation cannot see an acceleration the
+    /// state has taken for tilt. Default true (Paper: false).
     pub adaptive_noise_gnss_floor: bool,
     /// Bound the adaptive noise `S_t` by the kinematic acceleration GNSS saw (the
     /// magnitude of the last velocity differences, which needs no heading, plus their
@@ -543,7 +547,7 @@ impl Params {
             bias_motion_window_s: 10.0,
             bias_gnss_window_s: 15.0,
             tilt_gnss_window: true,
-            adaptive_noise_gnss_floor: false,
+            adaptive_noise_gnss_floor: true,
             tilt_accel_inflation_m2_s4: 0.0,
             detector_window_s: 0.25,
             detector_threshold: DetectorThreshold::Auto { margin_m_s2: 0.05 },

@@ -360,14 +360,23 @@ fn turn_rate_compensation_removes_the_turn_acceleration() {
         gnss_accel_turn_rate: false,
         ..p
     });
+    // without compensation the adaptive noise's GNSS floor holds all of the turn's
+    // acceleration as noise, which covers most of it: compare the compensation alone
+    let floorless = Params {
+        adaptive_noise_gnss_floor: false,
+        ..p
+    };
+    let turn_alone = roll(floorless);
     let none = roll(Params {
         gnss_accel_compensation: false,
-        ..p
+        ..floorless
     });
-    // measured: 0.035° against 0.056° (none) and 0.19° (differenced)
+    // measured: 0.037° (0.030° without the floor, against 0.049° without compensation)
+    // and 0.16° differenced
     assert!(
-        turn < 0.045 && turn < 0.8 * none && turn < 0.4 * differenced,
-        "roll RMSE: turn rate {turn}, none {none}, differenced {differenced}"
+        turn < 0.045 && turn_alone < 0.8 * none && turn < 0.4 * differenced,
+        "roll RMSE: turn rate {turn} ({turn_alone} without the floor), none {none}, \
+         differenced {differenced}"
     );
 }
 
@@ -414,7 +423,7 @@ fn bias_change_opens_the_tilt_covariance() {
         tilt_bias_horizon_s: 0.0,
         ..p
     });
-    // measured: 0.180° against 0.215°
+    // measured: 0.123° against 0.166°
     assert!(
         with < 0.9 * without,
         "start-up roll RMSE {with} vs {without} deg"

@@ -215,11 +215,11 @@ fn vibration_lowpass_removes_road_vibration() {
 
 /// GIVEN 30 min of wave motion with an unlearnt 0.3–0.5 °/s turn-on bias and GNSS
 /// velocity (no usable course),
-/// WHEN the adaptive noise is bounded by the acceleration GNSS saw
-/// (`adaptive_noise_gnss_cap`),
+/// WHEN the adaptive noise is bounded by the acceleration GNSS saw, from above
+/// (`adaptive_noise_gnss_cap`) and from below (`adaptive_noise_gnss_floor`),
 /// THEN, with the bias learnt only by the motion windows (slowly), the drift is less than
 /// 60 % of the unbounded one (the state's own error no longer raises its measurement
-/// noise).
+/// noise, nor does an acceleration taken for tilt lower it).
 #[test]
 fn gnss_acceleration_bounds_the_adaptive_noise_on_waves() {
     let run = simulate(&SimConfig::new(
@@ -241,9 +241,11 @@ fn gnss_acceleration_bounds_the_adaptive_noise_on_waves() {
         rms(base),
         rms(Params {
             adaptive_noise_gnss_cap: false,
+            adaptive_noise_gnss_floor: false,
             ..base
         }),
     );
+    // measured: 3.28° against 8.09°
     println!("ship inclination RMSE: capped {capped:.2} deg, unbounded {free:.2} deg");
     assert!(capped < 0.6 * free, "{capped} {free}");
 }
@@ -252,8 +254,9 @@ fn gnss_acceleration_bounds_the_adaptive_noise_on_waves() {
 /// WHEN the unit is declared a vessel (`platform = "marine"`), so that the tilt's GNSS
 /// acceleration compensation adds the velocity change the gyro's turn does not explain
 /// (noise-weighted),
-/// THEN the inclination RMSE drops on every seed (1.31/1.44/1.46° with `ground`; VQF on the
-/// same runs 1.16/1.14/1.16°) to below 1.3°, and below 1° on average.
+/// THEN the inclination RMSE is below 1.2° on every seed and no worse than with `ground`
+/// (measured: 0.63/1.09/0.92° against 1.07/1.11/1.00°; VQF on the same runs
+/// 1.16/1.14/1.16°), and below 0.9° on average.
 #[test]
 fn the_marine_platform_compensates_wave_accelerations() {
     let mut sum = 0.0;
@@ -277,12 +280,12 @@ fn the_marine_platform_compensates_wave_accelerations() {
             "ship seed {seed}: inclination RMSE marine {marine:.3} deg, ground {ground:.3} deg"
         );
         assert!(
-            marine < 1.3 && marine < 0.9 * ground,
+            marine < 1.2 && marine <= ground,
             "seed {seed}: {marine} {ground}"
         );
         sum += marine;
     }
-    assert!(sum / 3.0 < 1.0, "{}", sum / 3.0);
+    assert!(sum / 3.0 < 0.9, "{}", sum / 3.0);
 }
 
 /// GIVEN 30 min of wave motion (acceleration detected on almost every sample, so no quiet

@@ -134,7 +134,7 @@ fn entries() -> Vec<Entry> {
         f64_entry!(bias_motion_window_s, "gyro-bias motion windows while acceleration is detected [s]; 0 = off"),
         f64_entry!(bias_gnss_window_s, "half length of the gyro-bias GNSS mean windows [s]; 0 = off"),
         bool_entry!(tilt_gnss_window, "each half of a GNSS mean window also measures gravity for the tilt filter"),
-        bool_entry!(adaptive_noise_gnss_floor, "without GNSS acceleration compensation, the GNSS bound of S_t is also its floor"),
+        bool_entry!(adaptive_noise_gnss_floor, "the GNSS acceleration the reading surely holds (not compensated, beyond the velocity noise) is a floor of S_t"),
         f64_entry!(accel_lowpass_s, "time constant of the gyro-carried low-pass on the tilt measurement [s]; 0 = off"),
         enum_entry!(accel_lowpass_filter, "shape of that low-pass", AccelLowpass { "first_order" => FirstOrder, "butterworth" => Butterworth }),
         bool_entry!(accel_lowpass_with_gnss, "keep the low-pass while GNSS velocity arrives (else the raw reading is measured)"),

@@ -401,8 +401,11 @@ mod tests {
         for k in 0..3 {
             assert!(ubx.0[k] <= bound.0[k] + 0.01, "{ubx:?} {bound:?}");
         }
+        // (roll and pitch move by up to 0.11° in the first 2 s: the adaptive noise's GNSS
+        // floor switches from the whole GNSS acceleration to what no turn explains when the
+        // heading initialises, a sample later with the late fixes; 0.02° after that)
         assert!(
-            bound.0[2] < 0.5 && bound.0[0] < 0.05 && bound.0[1] < 0.05,
+            bound.0[2] < 0.5 && bound.0[0] < 0.15 && bound.0[1] < 0.15,
             "{bound:?}"
         );
     }
