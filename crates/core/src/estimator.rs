@@ -57,7 +57,8 @@ const UNTURNED_POWER_FIXES: u32 = 25;
 /// `max(0, 1 − 2·2σ_v²/Δt² / mean |r|²)`, the mean square over the last
 /// [`UNTURNED_POWER_FIXES`] fixes: it passes wave and manoeuvre accelerations that stand out
 /// of the noise and little of the noise itself. Added to the turn term of the tilt's GNSS
-/// acceleration compensation.
+/// acceleration compensation on those platforms; on every platform, what it leaves of `r`
+/// is the adaptive noise's GNSS floor (`adaptive_noise_gnss_floor`).
 #[derive(Clone, Copy, Debug, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct UnturnedAccel<T> {
@@ -85,8 +86,10 @@ impl<T: Real> UnturnedAccel<T> {
         }
     }
 
-    /// A fix `v` a time `dt` (s) after `vp`, gyro heading `chi` (rad) now; `noise` is the
-    /// per-axis variance of the velocity difference, m²/s⁴.
+    /// A fix `v` a time `dt` (s) after `vp`, gyro heading `chi` (rad) at the fix's time;
+    /// `noise` is the per-axis variance of the velocity difference, m²/s⁴. With
+    /// `compensate` (marine and air) the Wiener-scaled acceleration is removed from the
+    /// reading; without (ground) none is, and all of it is left for the floor.
     fn update(&mut self, v: &Vec3<T>, vp: &Vec3<T>, chi: T, dt: f64, noise: T, compensate: bool) {
         let (sn, cs) = wrap_pi(chi - self.chi_prev_rad).sin_cos();
         let idt = T::from_f64(1.0 / dt);
@@ -151,7 +154,8 @@ pub struct State<T> {
     /// Mean of the adaptive noise's GNSS floor over about `bias_motion_window_s`: the
     /// external-acceleration variance a motion window's end readings carry, (m/s²)².
     pub floor_mean: T,
-    /// The GNSS acceleration the turn term does not explain (marine and air platforms).
+    /// The GNSS acceleration the turn term does not explain (removed from the reading on
+    /// the marine and air platforms; what is left of it is the adaptive noise's floor).
     pub gnss_unturned: UnturnedAccel<T>,
     /// The tilt was initialised or re-opened (gap, saturation) and no rest has
     /// confirmed it since.
