@@ -238,7 +238,7 @@ pub fn params_from(bytes: &mut Bytes<'_>, paper: bool) -> Params {
 /// of the second switch byte is set, so that the committed inputs (which left that bit
 /// clear) keep their meaning: one byte of switches (bits 0–5 flip a boolean, bits 6–7
 /// pick the platform: keep, marine, air, ground), then one byte per `f64` parameter as
-/// above and one for `heading_init_fixes`.
+/// above, one for `heading_init_fixes` and one more byte of switches.
 fn extension(bytes: &mut Bytes<'_>, p: &mut Params) {
     let b = bytes.u8();
     let flip = |k: u8| b & (1 << k) != 0;
@@ -274,6 +274,14 @@ fn extension(bytes: &mut Bytes<'_>, p: &mut Params) {
         mount_yaw_sigma_deg,
     );
     p.heading_init_fixes = usize::from(bytes.u8() % 20);
+    // added later still: one more byte of switches (bits 0–1)
+    let b = bytes.u8();
+    if b & 1 != 0 {
+        p.heading_bias_consider = !p.heading_bias_consider;
+    }
+    if b & 2 != 0 {
+        p.course_adaptive_noise = !p.course_adaptive_noise;
+    }
 }
 
 /// A sample value: `raw` scaled by one of eight scales, or a special value.

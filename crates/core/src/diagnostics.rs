@@ -158,4 +158,7 @@ pub struct Internals<T> {
     /// Acceleration-matching error variance beyond the modelled one (per axis), m²/s⁴:
     /// estimated from the matchings' magnitude residuals, added to their noise.
     pub accel_match_excess_m2_s4: T,
+    /// Course innovation variance beyond `P_ψ + R_ψ`, rad², added to `R_ψ`
+    /// (`course_adaptive_noise`).
+    pub course_excess_rad2: T,
 }

@@ -878,6 +878,7 @@ impl<T: Real> Estimator<T> {
             yaw_rate_rad_s: hs.yaw_rate_rad_s,
             heading_bias_z_rad_s: hs.bias_z_rad_s,
             accel_match_excess_m2_s4: self.aid.state().match_excess_var.max(T::ZERO),
+            course_excess_rad2: self.aid.state().course_excess_var.max(T::ZERO),
         }
     }
     /// Covariance of the tilt state `P1` (row-major).

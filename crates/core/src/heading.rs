@@ -22,7 +22,9 @@ pub struct HeadingState<T> {
     pub yaw_rad: T,
     /// Residual z-gyro bias of the optional 2-state filter, rad/s (0 otherwise).
     pub bias_z_rad_s: T,
-    /// Covariance of `[ψ, b_z]`.
+    /// Covariance of `[ψ, b_z]`: with the 1-state filter and `heading_bias_consider`,
+    /// `b_z` is filter 2's z bias (a consider state, not estimated here): `[0][1]` is
+    /// the heading's covariance with its error and `[1][1]` its `P_b,zz` at the last step.
     pub cov: [[T; 2]; 2],
     /// A GNSS course has initialised ψ.
     pub initialised: bool,
@@ -233,6 +235,25 @@ impl<T: Real> HeadingFilter<T> {
             let a = p0[0][0] + f01 * (p0[1][0] + p0[0][1]) + f01 * f01 * p0[1][1];
             let b = p0[0][1] + f01 * p0[1][1];
             s.cov = [[a + q_psi, b], [b, p0[1][1] + c.heading_bias_rw_psd * dt]];
+        } else if p.heading_bias_consider {
+            // Consider term: filter 2's z-bias error is constant over the heading's
+            // memory, so the heading error it causes is correlated in time. With
+            // c = Cov(δψ, δb_z) and g = −Δt cos φ/cos θ: δψ' = δψ + g δb_z, so
+            // c' = c + g P_b,zz and P' = P + 2 g c + g² P_b,zz (the last term is in
+            // q_psi). A bias update that shrinks P_b,zz by a factor shrinks c by it
+            // (cov[1][1] holds the P_b,zz of the last step); a course shrinks c by 1 − K.
+            let pbzz = bias_var_z.max(T::ZERO);
+            let old = p0[1][1];
+            let mut cr = p0[0][1];
+            if pbzz < old && old > T::ZERO {
+                cr *= pbzz / old;
+            }
+            let g = -dt * cf * ict;
+            let pp = p0[0][0] + q_psi + T::TWO * g * cr;
+            cr += g * pbzz;
+            let lim = (pp.max(T::ZERO) * pbzz).sqrt();
+            cr = cr.clamp(-lim, lim);
+            s.cov = [[pp.max(T::from_f64(YAW_VAR_FLOOR)), cr], [cr, pbzz]];
         } else {
             s.cov[0][0] = p0[0][0] + q_psi;
         }
@@ -321,6 +342,8 @@ impl<T: Real> HeadingFilter<T> {
             // a measurement far surer than the state rounds 1 − k to 0: the floor keeps a
             // positive variance (found by fuzzing: a 1e-9 m/s velocity noise)
             s.cov[0][0] = ((T::ONE - k0) * p0[0][0]).max(T::from_f64(YAW_VAR_FLOOR));
+            s.cov[0][1] = (T::ONE - k0) * p0[0][1];
+            s.cov[1][0] = s.cov[0][1];
         }
         s.innovation_rad = nu;
         s.innovation_var_rad2 = sv;

@@ -50,8 +50,9 @@ const MATCH_GATE_SIGMA: f64 = 4.0;
 const MATCH_MAX_SIGMA_RAD: f64 = 30.0 * core::f64::consts::PI / 180.0;
 /// Only matchings better than this (1σ, rad) initialise or re-initialise the heading.
 const MATCH_INIT_MAX_SIGMA_RAD: f64 = 5.0 * core::f64::consts::PI / 180.0;
-/// Matching intervals averaged by the estimate of the matching's unmodelled error
-/// variance (about 30 s at the default interval: it follows a change of the motion).
+/// Matching intervals (and courses, `course_adaptive_noise`) averaged by the estimates of
+/// the unmodelled error variance (about 30 s at the default matching interval, 6 s of 5 Hz
+/// courses: it follows a change of the motion).
 pub const MATCH_EXCESS_N: u32 = 30;
 /// A known offset is not believed better than this, rad (0.1°).
 const MIN_OFFSET_SIGMA_RAD: f64 = 0.1 * core::f64::consts::PI / 180.0;
@@ -145,6 +146,12 @@ pub struct HeadingAidState<T> {
     pub match_excess_var: T,
     /// Magnitude residuals averaged in it so far (up to [`MATCH_EXCESS_N`]).
     pub match_excess_n: u32,
+    /// Course innovation variance beyond the predicted `P_ψ + R_ψ`, rad²
+    /// (`course_adaptive_noise`; the mean of `ν² − P_ψ − R_ψ`, may be negative), added to
+    /// `R_ψ` when positive.
+    pub course_excess_var: T,
+    /// Course innovations averaged in it so far (up to [`MATCH_EXCESS_N`]).
+    pub course_excess_n: u32,
 }
 
 /// What the IMU side says at a fix.
@@ -219,6 +226,8 @@ impl<T: Real> HeadingAid<T> {
                 offset_outliers: 0,
                 match_excess_var: T::ZERO,
                 match_excess_n: 0,
+                course_excess_var: T::ZERO,
+                course_excess_n: 0,
             },
             prior_rad: T::from_f64(wrap_pi(p.mount_yaw_deg * d)),
             floor_var: T::from_f64(p.accel_match_noise_m_s2 * p.accel_match_noise_m_s2),
@@ -569,7 +578,20 @@ impl<T: Real> HeadingAid<T> {
             return GnssOutcome::Rejected(GnssReject::NotHeading);
         }
         let p_prior = hs.cov[0][0];
-        let nu = h.correct_heading(c, p.heading_bias_state, meas, r);
+        let nu = if p.course_adaptive_noise {
+            // covariance matching: what the course innovations hold beyond P_ψ + R_ψ
+            // (sway, sideslip) raises R_ψ, from the courses before this one
+            let excess = self.state.course_excess_var.max(T::ZERO);
+            let nu = h.correct_heading(c, p.heading_bias_state, meas, r + excess);
+            let s = &mut self.state;
+            let sample = nu * nu - (p_prior + r);
+            s.course_excess_n = s.course_excess_n.saturating_add(1);
+            let n = s.course_excess_n.min(MATCH_EXCESS_N);
+            s.course_excess_var += (sample - s.course_excess_var) / T::from_f64(f64::from(n));
+            nu
+        } else {
+            h.correct_heading(c, p.heading_bias_state, meas, r)
+        };
         if p.accel_match && p.platform != Platform::Ground {
             // the offset's error is common to every course (a bias, not noise): courses
             // alone cannot make the heading surer than the offset (consider bound)

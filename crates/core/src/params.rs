@@ -405,6 +405,20 @@ pub struct Params {
     /// the 1-state filter is better on S2, V and gis-drive; without rest detection the
     /// 2-state filter cuts S2 heading RMSE from 0.19–0.62° to 0.07° (docs/extensions.md).
     pub heading_bias_state: bool,
+    /// With the 1-state heading filter, carry the heading's covariance with filter 2's
+    /// z-bias error (a consider term, extension): that error is constant over the
+    /// heading's memory, so the heading error it causes grows linearly and the heading σ
+    /// grows with it until a course or an acceleration matching measures it, instead of
+    /// the white-noise `Δt² P_b,zz` of §6.1 alone. Default true (Paper false): heading
+    /// RMSE on `ship` 7.6–9.5° → 1.7–4.9° with a σ that covers it, S2, road and
+    /// gis-drive 5–30 % better, V within 0.004° (docs/extensions.md).
+    pub heading_bias_consider: bool,
+    /// Course innovations beyond their predicted variance `P_ψ + R_ψ` raise `R_ψ` by that
+    /// excess (covariance matching over the last 30 courses, as the acceleration
+    /// matching's magnitude residuals): a course that departs from the heading more than
+    /// the velocity noise says (sway of a vessel at walking speed, sideslip) weighs what
+    /// it is worth. Default true (Paper false).
+    pub course_adaptive_noise: bool,
     /// Initial 1σ of the heading filter's residual z bias (2-state filter), rad/s.
     /// Default 0.1 °/s.
     /// Range [1e−9, 1] ([`BIAS_SIGMA_MAX_RAD_S`]: far larger variances cancel the 2-state
@@ -578,6 +592,8 @@ impl Params {
             gnss_accel_compensation: true,
             gnss_accel_turn_rate: true,
             heading_bias_state: false,
+            heading_bias_consider: true,
+            course_adaptive_noise: true,
             heading_bias_init_sigma_rad_s: 0.1 * DEG,
             heading_bias_random_walk_rad_s_sqrt_s: 3e-4,
             platform: Platform::Ground,
@@ -617,6 +633,8 @@ impl Params {
             bias_noise_floor_m_s2: 0.0,
             bias_accel_inflation_m2_s4: 1.0,
             heading_bias_state: false,
+            heading_bias_consider: false,
+            course_adaptive_noise: false,
             bias_innovation_gate: f64::INFINITY,
             tilt_propagation: TiltPropagation::FirstOrder,
             gyro_interpolation: GyroInterpolation::Previous,

@@ -388,3 +388,117 @@ fn wrong_heading_is_recovered_by_acceleration_matching() {
         }
     }
 }
+
+/// Mean NEES `(err/σ)²` of the heading over the rows claiming it valid from `from_s` on.
+fn nees_valid(tr: &Trace, from_s: f64) -> f64 {
+    let v: Vec<f64> = (0..tr.t.len())
+        .filter(|&k| tr.t[k] >= from_s && tr.valid[k] && tr.sigma[k] > 0.0)
+        .map(|k| (tr.err[k] / tr.sigma[k]).powi(2))
+        .collect();
+    assert!(!v.is_empty(), "no valid rows");
+    v.iter().sum::<f64>() / v.len() as f64
+}
+
+#[test]
+fn heading_in_waves_tracks_an_unlearnt_z_bias_and_says_so() {
+    // GIVEN 30 minutes of waves at walking speed: the course swings 20–30° about the
+    // heading in the sway, and the 0.2–0.3 °/s z bias is about the vertical, where the
+    // gyro-bias windows cannot see it (it stays unlearnt)
+    for seed in [1, 2] {
+        let run = simulate(&SimConfig::new(
+            Scenario::Ship,
+            Scenario::Ship.default_profile(),
+            seed,
+        ));
+        let base = common::params_for(&run, Mode::Recommended);
+        // WHEN the default estimator runs, and the one without the consider term and the
+        // course's covariance matching (the build before them)
+        let tr = trace(&run, base);
+        let old = trace(
+            &run,
+            Params {
+                heading_bias_consider: false,
+                course_adaptive_noise: false,
+                ..base
+            },
+        );
+        let (rms, nees) = (rms_valid_deg(&tr, 120.0), nees_valid(&tr, 120.0));
+        let (rms0, nees0) = (rms_valid_deg(&old, 120.0), nees_valid(&old, 120.0));
+        eprintln!(
+            "seed {seed}: heading {rms:.2}° NEES {nees:.1}; before {rms0:.2}° NEES {nees0:.0}"
+        );
+        // THEN the heading is within 5° RMS, less than half the error before, and its σ
+        // is within a factor of about 3 of its error (NEES < 10) where it was a factor of
+        // 10 and more below it
+        assert!(
+            rms < 5.0 && rms < 0.5 * rms0,
+            "seed {seed}: {rms} vs {rms0}"
+        );
+        assert!(
+            nees < 10.0 && nees0 > 100.0,
+            "seed {seed}: NEES {nees} vs {nees0}"
+        );
+    }
+}
+
+#[test]
+fn heading_sigma_grows_with_the_unlearnt_z_bias() {
+    // GIVEN the S2 flight once its heading is known from GNSS, then no further fix
+    let run = sim(Scenario::S2, 0.0, |_| {});
+    let p = common::params_for(&run, Mode::Recommended);
+    let sigma_after = |p: Params| {
+        let mut est = Estimator::<f64>::new(p, run.dt_s).unwrap_or_else(|e| panic!("{e}"));
+        let mut gnss = run.gnss.iter().peekable();
+        let mut t_known = None;
+        let mut out = (0.0, 0.0);
+        let mut sb0 = 0.0;
+        for s in &run.imu {
+            est.update_imu(s.t_s, s.gyr_rad_s, s.acc_m_s2);
+            if t_known.is_none() {
+                while let Some(g) = gnss.peek() {
+                    if g.t_s > s.t_s {
+                        break;
+                    }
+                    est.update_gnss(g.t_s, g.vel_ned_m_s);
+                    gnss.next();
+                }
+                if est.flags().contains(Flags::HEADING_VALID) {
+                    t_known = Some(s.t_s);
+                    out.0 = est.yaw_sigma_rad();
+                    sb0 = est.gyro_bias_sigma_rad_s()[2];
+                }
+            } else if t_known.is_some_and(|t0| s.t_s >= t0 + 60.0) {
+                out.1 = est.yaw_sigma_rad();
+                return (out, (sb0, est.gyro_bias_sigma_rad_s()[2]));
+            }
+        }
+        panic!("the heading never became valid");
+    };
+    // WHEN 60 s pass without a fix
+    let ((s0, s60), (sb0, sb)) = sigma_after(p);
+    let ((w0, w60), _) = sigma_after(Params {
+        heading_bias_consider: false,
+        ..p
+    });
+    eprintln!(
+        "heading σ {:.3}° → {:.3}° (bias σ {:.4} → {:.4} °/s); white-noise term alone {:.3}° → {:.3}°",
+        s0.to_degrees(),
+        s60.to_degrees(),
+        sb0.to_degrees(),
+        sb.to_degrees(),
+        w0.to_degrees(),
+        w60.to_degrees()
+    );
+    // THEN the heading σ has grown by σ_b·60 s (the error a constant bias causes), σ_b
+    // between its values at the start and the end of the minute (filter 2 goes on
+    // learning), within the banked turns' 1/cos φ; and far beyond the white-noise term
+    // of §6.1
+    let grown = (s60 * s60 - s0 * s0).max(0.0).sqrt();
+    assert!(
+        grown > 0.8 * sb * 60.0 && grown < 1.3 * sb0 * 60.0,
+        "{grown} vs {} .. {}",
+        sb * 60.0,
+        sb0 * 60.0
+    );
+    assert!(w60 < 0.5 * s60, "{w60} vs {s60}");
+}
