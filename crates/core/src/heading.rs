@@ -251,8 +251,12 @@ impl<T: Real> HeadingFilter<T> {
             let g = -dt * cf * ict;
             let pp = p0[0][0] + q_psi + T::TWO * g * cr;
             cr += g * pbzz;
-            let lim = (pp.max(T::ZERO) * pbzz).sqrt();
-            cr = cr.clamp(-lim, lim);
+            // |c| ≤ √(P_ψ P_b,zz) (a covariance); the square root only when it binds
+            let lim2 = pp.max(T::ZERO) * pbzz;
+            if cr * cr > lim2 {
+                let lim = lim2.sqrt();
+                cr = if cr < T::ZERO { -lim } else { lim };
+            }
             s.cov = [[pp.max(T::from_f64(YAW_VAR_FLOOR)), cr], [cr, pbzz]];
         } else {
             s.cov[0][0] = p0[0][0] + q_psi;
