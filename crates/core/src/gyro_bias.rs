@@ -97,6 +97,9 @@ pub struct MeanWindow<T> {
     pub fix0: (f64, Vec3<T>),
     /// See `fix0`.
     pub fix1: (f64, Vec3<T>),
+    /// Sum of the window's readings as read (not carried), m/s²: its direction is the
+    /// mean down vector of the window in the sensor frame.
+    pub sum_raw: Vec3<T>,
 }
 
 impl<T: Real> MeanWindow<T> {
@@ -115,6 +118,7 @@ impl<T: Real> MeanWindow<T> {
             elapsed_s: T::ZERO,
             fix0: (f64::NEG_INFINITY, Vec3::zero()),
             fix1: (f64::NEG_INFINITY, Vec3::zero()),
+            sum_raw: Vec3::zero(),
         }
     }
 }
@@ -272,6 +276,7 @@ impl<T: Real> GyroBiasFilter<T> {
             m.sum_a += *y;
             m.n_a += 1;
         }
+        m.sum_raw += *y;
         let dev = y.norm() - c.g;
         m.dev_sq += dev * dev;
         m.elapsed_s += dt;
@@ -404,10 +409,19 @@ impl<T: Real> GyroBiasFilter<T> {
         let known = x.scale(da.0[2]);
         let kin_var_h = (da.0[0] * da.0[0] + da.0[1] * da.0[1]) * T::HALF;
         let z = m.sum_b.scale(T::ONE / nb) - m.sum_a.scale(T::ONE / na) - known;
-        // the bias along gravity turns the carried readings about themselves: it acts
-        // only at second order, where the model is least exact (the readings' spread, a
-        // scale error), so the observation is given no first-order sensitivity to it
-        let along = x.outer(&x);
+        // The bias along the window's mean down vector (in the sensor frame, where the
+        // bias is fixed) turns each reading about itself: it acts only at second order,
+        // where the model is least exact (the readings' spread, a scale error), so the
+        // observation is given no first-order sensitivity to it. The present down vector
+        // would not do for a unit that rolls and pitches: the readings were taken at
+        // other attitudes, and two windows at different attitudes would claim the
+        // vertical bias between them (docs/extensions.md, `bias_gnss_window_s`).
+        let s2 = m.sum_raw.norm_sq();
+        let along = if s2 > T::ZERO {
+            m.sum_raw.outer(&m.sum_raw).scale(T::ONE / s2)
+        } else {
+            x.outer(&x)
+        };
         let h = (m.jac_a.scale(T::ONE / na) - m.jac_b.scale(T::ONE / nb))
             .mul_mat(&(Mat3::identity() - along));
         // R: GNSS velocity noise of ā_A − ā_B, the horizontal part not removed, the

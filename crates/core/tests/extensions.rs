@@ -450,3 +450,45 @@ fn butterworth_lowpass_attenuates_hand_motion_more() {
         "Butterworth {with} vs first order {first} deg"
     );
 }
+
+#[test]
+fn rolling_windows_do_not_claim_the_vertical_bias() {
+    // GIVEN 30 minutes of waves: the unit rolls and pitches by ±5–10° about a level
+    // mean, and its 0.2–0.3 °/s z bias is about that mean vertical
+    for seed in [1, 2, 3] {
+        let run = simulate(&SimConfig::new(
+            Scenario::Ship,
+            Scenario::Ship.default_profile(),
+            seed,
+        ));
+        // WHEN the default estimator runs (the GNSS mean windows of filter 2 learn the
+        // bias from readings carried over 15 s halves, taken at other attitudes than the
+        // present one)
+        let p = common::params_for(&run, Mode::Recommended);
+        let mut est = Estimator::<f64>::new(p, run.dt_s).unwrap_or_else(|e| panic!("{e}"));
+        let mut gnss = run.gnss.iter().peekable();
+        let (mut sum, mut n) = (0.0, 0usize);
+        for (s, truth) in run.imu.iter().zip(&run.truth) {
+            est.update_imu(s.t_s, s.gyr_rad_s, s.acc_m_s2);
+            while let Some(g) = gnss.peek() {
+                if g.t_s > s.t_s {
+                    break;
+                }
+                est.update_gnss(g.t_s, g.vel_ned_m_s);
+                gnss.next();
+            }
+            if s.t_s >= 120.0 {
+                let e = est.gyro_bias_rad_s()[2] - truth.bgyr_rad_s[2];
+                let sd = est.gyro_bias_sigma_rad_s()[2];
+                sum += (e / sd).powi(2);
+                n += 1;
+            }
+        }
+        let nees = sum / n as f64;
+        eprintln!("seed {seed}: z-bias NEES {nees:.2}");
+        // THEN the z-bias σ covers its error: mean NEES below 3 (0.29, 1.1, 1.7; with
+        // the component along the present down vector projected out of every window, as
+        // before, 0.60 and 8.6 on seeds 1 and 2)
+        assert!(nees < 3.0, "seed {seed}: {nees}");
+    }
+}
