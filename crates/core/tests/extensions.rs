@@ -466,24 +466,15 @@ fn rolling_windows_do_not_claim_the_vertical_bias() {
         // present one)
         let p = common::params_for(&run, Mode::Recommended);
         let mut est = Estimator::<f64>::new(p, run.dt_s).unwrap_or_else(|e| panic!("{e}"));
-        let mut gnss = run.gnss.iter().peekable();
         let (mut sum, mut n) = (0.0, 0usize);
-        for (s, truth) in run.imu.iter().zip(&run.truth) {
-            est.update_imu(s.t_s, s.gyr_rad_s, s.acc_m_s2);
-            while let Some(g) = gnss.peek() {
-                if g.t_s > s.t_s {
-                    break;
-                }
-                est.update_gnss(g.t_s, g.vel_ned_m_s);
-                gnss.next();
-            }
-            if s.t_s >= 120.0 {
-                let e = est.gyro_bias_rad_s()[2] - truth.bgyr_rad_s[2];
+        common::replay(&run, &mut est, |k, est, _| {
+            if run.imu[k].t_s >= 120.0 {
+                let e = est.gyro_bias_rad_s()[2] - run.truth[k].bgyr_rad_s[2];
                 let sd = est.gyro_bias_sigma_rad_s()[2];
                 sum += (e / sd).powi(2);
                 n += 1;
             }
-        }
+        });
         let nees = sum / n as f64;
         eprintln!("seed {seed}: z-bias NEES {nees:.2}");
         // THEN the z-bias σ covers its error: mean NEES below 3 (0.29, 1.1, 1.7; with

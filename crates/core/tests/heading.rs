@@ -32,7 +32,6 @@ struct Trace {
 /// Run the estimator; `before_gnss` may alter it once, at the sample given.
 fn trace_with(run: &SimRun, p: Params, mut hook: impl FnMut(f64, &mut Estimator<f64>)) -> Trace {
     let mut est = Estimator::<f64>::new(p, run.dt_s).unwrap_or_else(|e| panic!("{e}"));
-    let mut gnss = run.gnss.iter().peekable();
     let mut tr = Trace {
         t: vec![],
         err: vec![],
@@ -43,16 +42,9 @@ fn trace_with(run: &SimRun, p: Params, mut hook: impl FnMut(f64, &mut Estimator<
         reinits: 0,
         matches: 0,
     };
-    for (s, truth) in run.imu.iter().zip(&run.truth) {
-        est.update_imu(s.t_s, s.gyr_rad_s, s.acc_m_s2);
-        while let Some(g) = gnss.peek() {
-            if g.t_s > s.t_s {
-                break;
-            }
-            est.update_gnss(g.t_s, g.vel_ned_m_s);
-            gnss.next();
-        }
-        hook(s.t_s, &mut est);
+    common::replay(run, &mut est, |k, est, _| {
+        let (s, truth) = (&run.imu[k], &run.truth[k]);
+        hook(s.t_s, est);
         let f = est.flags();
         tr.t.push(s.t_s);
         tr.err.push(wrap(est.yaw_rad() - truth_yaw(truth.q_wxyz)));
@@ -65,7 +57,7 @@ fn trace_with(run: &SimRun, p: Params, mut hook: impl FnMut(f64, &mut Estimator<
             .dot(&down)
             .clamp(-1.0, 1.0);
         tr.incl.push(cos.acos());
-    }
+    });
     tr.reinits = est.counters().heading_reinits;
     tr.matches = est.counters().accel_match_updates;
     tr

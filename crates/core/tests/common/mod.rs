@@ -39,10 +39,36 @@ pub fn params_for(run: &SimRun, mode: Mode) -> Params {
     }
 }
 
+/// Replay a simulated run through `est`: each IMU sample, then the GNSS fixes up to its time
+/// (each fix after the first IMU sample at or after it); `each(k, est, used)` after sample
+/// `k`, with the number of fixes used and rejected on that sample.
+pub fn replay(
+    run: &SimRun,
+    est: &mut Estimator<f64>,
+    mut each: impl FnMut(usize, &mut Estimator<f64>, (u64, u64)),
+) {
+    let mut gnss = run.gnss.iter().peekable();
+    for (k, s) in run.imu.iter().enumerate() {
+        est.update_imu(s.t_s, s.gyr_rad_s, s.acc_m_s2);
+        let mut counts = (0, 0);
+        while let Some(g) = gnss.peek() {
+            if g.t_s > s.t_s {
+                break;
+            }
+            if est.update_gnss(g.t_s, g.vel_ned_m_s).is_used() {
+                counts.0 += 1;
+            } else {
+                counts.1 += 1;
+            }
+            gnss.next();
+        }
+        each(k, est, counts);
+    }
+}
+
 /// Run the cascade over a simulated run (GNSS applied after the first IMU sample at or after it).
 pub fn run(run: &SimRun, params: Params) -> Output {
     let mut est = Estimator::<f64>::new(params, run.dt_s).unwrap_or_else(|e| panic!("{e}"));
-    let mut gnss = run.gnss.iter().peekable();
     let mut out = Output {
         est: Vec::with_capacity(run.imu.len()),
         yaw_sigma_rad: Vec::with_capacity(run.imu.len()),
@@ -50,19 +76,10 @@ pub fn run(run: &SimRun, params: Params) -> Output {
         gnss_used: 0,
         gnss_rejected: 0,
     };
-    for s in &run.imu {
-        est.update_imu(s.t_s, s.gyr_rad_s, s.acc_m_s2);
-        while let Some(g) = gnss.peek() {
-            if g.t_s > s.t_s {
-                break;
-            }
-            if est.update_gnss(g.t_s, g.vel_ned_m_s).is_used() {
-                out.gnss_used += 1;
-            } else {
-                out.gnss_rejected += 1;
-            }
-            gnss.next();
-        }
+    replay(run, &mut est, |k, est, (used, rejected)| {
+        let s = &run.imu[k];
+        out.gnss_used += used;
+        out.gnss_rejected += rejected;
         let f = est.flags();
         out.est.push(EstSample {
             t_s: s.t_s,
@@ -80,7 +97,7 @@ pub fn run(run: &SimRun, params: Params) -> Output {
         });
         out.yaw_sigma_rad.push(est.yaw_sigma_rad());
         out.flags.push(f);
-    }
+    });
     out
 }
 
