@@ -97,8 +97,8 @@ pub struct MeanWindow<T> {
     pub fix0: (f64, Vec3<T>),
     /// See `fix0`.
     pub fix1: (f64, Vec3<T>),
-    /// Sum of the window's readings as read (not carried), m/s²: its direction is the
-    /// mean down vector of the window in the sensor frame.
+    /// Sum of the window's gravity readings as read (not carried), m/s²: its direction
+    /// is the window's mean down vector in the sensor frame.
     pub sum_raw: Vec3<T>,
 }
 

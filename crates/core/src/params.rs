@@ -410,7 +410,8 @@ pub struct Params {
     /// heading's memory, so the heading error it causes grows linearly and the heading σ
     /// grows with it until a course or an acceleration matching measures it, instead of
     /// the white-noise `Δt² P_b,zz` of §6.1 alone. Default true (Paper false): heading
-    /// RMSE on `ship` 7.6–9.5° → 1.7–4.9° with a σ that covers it, S2, road and
+    /// RMSE on `ship` 7.6–9.5° → 1.3–2.6° with a σ that covers it (with
+    /// `course_adaptive_noise` and the GNSS mean windows' mean down vector), S2, road and
     /// gis-drive 5–30 % better, V within 0.004° (docs/extensions.md).
     pub heading_bias_consider: bool,
     /// Course innovations beyond their predicted variance `P_ψ + R_ψ` raise `R_ψ` by that
