@@ -274,13 +274,19 @@ fn extension(bytes: &mut Bytes<'_>, p: &mut Params) {
         mount_yaw_sigma_deg,
     );
     p.heading_init_fixes = usize::from(bytes.u8() % 20);
-    // added later still: one more byte of switches (bits 0–1)
+    // added later still: one more byte of switches (bits 0–3)
     let b = bytes.u8();
     if b & 1 != 0 {
         p.heading_bias_consider = !p.heading_bias_consider;
     }
     if b & 2 != 0 {
         p.course_adaptive_noise = !p.course_adaptive_noise;
+    }
+    if b & 4 != 0 {
+        p.tilt_accel_match = !p.tilt_accel_match;
+    }
+    if b & 8 != 0 {
+        p.tilt_sigma_monitor = !p.tilt_sigma_monitor;
     }
 }
 

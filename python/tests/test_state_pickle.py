@@ -99,10 +99,11 @@ def test_unpickling_garbage_raises_value_error(rec):
     with pytest.raises(ValueError, match="precision tag 3"):
         ca.EstimatorState.from_bytes(raw[:5] + b"\x03" + raw[6:])
     version = raw[4]  # the format version byte after the 4-byte tag
+    other = (version + 1) % 256
     with pytest.raises(
-        ValueError, match=f"format version 7: this cascade_ahrs reads version {version}"
+        ValueError, match=f"format version {other}: this cascade_ahrs reads version {version}"
     ):
-        pickle.loads(blob.replace(raw, raw[:4] + b"\x07" + raw[5:]))
+        pickle.loads(blob.replace(raw, raw[:4] + bytes([other]) + raw[5:]))
     with pytest.raises(TypeError):
         ca.EstimatorState.from_bytes("a str")
 

@@ -4,7 +4,7 @@ use crate::detector::{AccelDetector, DetectorState};
 use crate::diagnostics::{Counters, Flags, Internals, HEADING_VALID_MAX_SIGMA_RAD};
 use crate::gyro_bias::{FixContext, GyroBiasFilter, GyroBiasState, MotionInput};
 use crate::heading::{GnssOutcome, GnssReject, HeadingFilter, HeadingState};
-use crate::heading_aid::{HeadingAid, HeadingAidState, ImuContext};
+use crate::heading_aid::{level_gravity, HeadingAid, HeadingAidState, ImuContext};
 use crate::math::{nav_to_sensor, quat_from_euler, wrap_pi, Vec3};
 use crate::params::{Coefficients, GyroInterpolation, ParamError, Params, Platform};
 use crate::real::Real;
@@ -679,8 +679,11 @@ impl<T: Real> Estimator<T> {
         } else if t_s <= self.last_gnss_t_s {
             GnssOutcome::Rejected(GnssReject::OutOfOrder)
         } else {
-            // heading aiding: gates, acceleration matching, offset, latency (heading_aid.rs)
-            let (_, (sr, sp)) = self.roll_pitch_with_sigma_rad();
+            // heading aiding: gates, acceleration matching, offset, latency (heading_aid.rs);
+            // the tilt variance the gains assume (the monitor changes no gain)
+            let (_, (sr, sp)) = self
+                .tilt
+                .roll_pitch_with_filter_sigma(self.coeffs.accel_bias_tilt_var);
             let imu = ImuContext {
                 at_rest: self.rest.at_rest(),
                 still_s: self.rest.span_s(self.coeffs.dt),
@@ -756,6 +759,23 @@ impl<T: Real> Estimator<T> {
             if let Some((y, r)) = out.gravity {
                 if self.params.tilt_gnss_window {
                     self.tilt.update_gravity(&self.params, &self.coeffs, &y, r);
+                }
+            }
+            // the level error of the last acceleration-matching interval (heading_aid.rs)
+            let hv = self.heading.variance();
+            if self.params.tilt_accel_match
+                && self.heading.state().initialised
+                && hv.to_f64() < HEADING_VALID_MAX_SIGMA_RAD * HEADING_VALID_MAX_SIGMA_RAD
+            {
+                let yaw = self.heading.yaw();
+                let offset = wrap_pi(yaw - self.aid.state().now.chi_rad);
+                let vel_var = self.coeffs.gnss_vel_var;
+                if let Some((r, var)) =
+                    self.aid
+                        .level_residual(&self.params, &self.coeffs, vel_var, offset, hv)
+                {
+                    let y = level_gravity(&self.tilt.down(), yaw, self.coeffs.g, r);
+                    self.tilt.update_level(&self.params, &self.coeffs, &y, var);
                 }
             }
             if ev.updated {

@@ -25,7 +25,7 @@
 //!   specific force of `[t_j − L, t_k − L]`, from a fixed ring of recent samples (no alloc).
 
 use crate::heading::{GnssOutcome, GnssReject, HeadingFilter};
-use crate::math::{tilt_sin_cos, wrap_pi, Vec3};
+use crate::math::{nav_to_sensor, tilt_sin_cos, wrap_pi, Vec3};
 use crate::params::{Coefficients, Params, Platform, YawRateSource};
 use crate::real::Real;
 
@@ -152,6 +152,9 @@ pub struct HeadingAidState<T> {
     pub course_excess_var: T,
     /// Course innovations averaged in it so far (up to [`MATCH_EXCESS_N`]).
     pub course_excess_n: u32,
+    /// Validity time of the end of the last interval whose level residual went to the
+    /// tilt filter (`tilt_accel_match`; the next starts at or after it), s.
+    pub level_t_s: f64,
 }
 
 /// What the IMU side says at a fix.
@@ -184,6 +187,13 @@ fn level_horizontal<T: Real>(down: &Vec3<T>, f: &Vec3<T>) -> [T; 2] {
         ct * f.0[0] + st * sf * f.0[1] + st * cf * f.0[2],
         cf * f.0[1] - sf * f.0[2],
     ]
+}
+
+/// The gravity measurement of a level residual `r` (NED horizontal, m/s², from
+/// [`HeadingAid::level_residual`]): `g x̂ + Ĉᵀ [r, 0]`, with `Ĉ` from the down vector
+/// `down` and the heading `yaw` (rad). Its innovation `Ĉᵀ [r, 0]` lies across the state.
+pub fn level_gravity<T: Real>(down: &Vec3<T>, yaw: T, g: T, r: [T; 2]) -> Vec3<T> {
+    down.scale(g) + nav_to_sensor(down, yaw, &Vec3::new(r[0], r[1], T::ZERO))
 }
 
 impl<T: Real> HeadingAid<T> {
@@ -228,6 +238,7 @@ impl<T: Real> HeadingAid<T> {
                 match_excess_n: 0,
                 course_excess_var: T::ZERO,
                 course_excess_n: 0,
+                level_t_s: f64::NEG_INFINITY,
             },
             prior_rad: T::from_f64(wrap_pi(p.mount_yaw_deg * d)),
             floor_var: T::from_f64(p.accel_match_noise_m_s2 * p.accel_match_noise_m_s2),
@@ -399,6 +410,44 @@ impl<T: Real> HeadingAid<T> {
         let floor = self.floor_var + self.state.match_excess_var.max(T::ZERO);
         let var_f = c.g * c.g * tilt_var + floor;
         Some((a, fbar, var_a, var_f, hk.chi_rad))
+    }
+
+    /// The level error the acceleration matching sees (extension, `tilt_accel_match`):
+    /// over the matching interval that ends at the newest fix and starts at or after the
+    /// end of the last one used (the intervals do not overlap: each velocity change is
+    /// used once), the GNSS horizontal acceleration less the level specific force turned
+    /// to north, `r = a − Rz(ψ − χ) F̄` (NED, m/s²), and its variance per axis: the
+    /// velocity differences' `2σ_v²/Δt²`, the heading's `σ_ψ² |F̄|²`, the matching's
+    /// floor and excess. A tilt error `ε` leaks gravity into `F̄`, `|r| ≈ g |ε|`: `r` is
+    /// the horizontal part of `Ĉ ȳ + ā`, in which `ȳ` is the mean gravity reading
+    /// (`g x = ȳ + Cᵀ ā`, as the GNSS mean windows' halves, with the horizontal part
+    /// that needs the heading). `psi_minus_chi` is the heading less the gyro heading `χ`
+    /// now (rad), `psi_var` the heading variance (rad²).
+    pub fn level_residual(
+        &mut self,
+        p: &Params,
+        c: &Coefficients<T>,
+        vel_var: T,
+        psi_minus_chi: T,
+        psi_var: T,
+    ) -> Option<([T; 2], T)> {
+        let s = &self.state;
+        if s.fixes_len == 0 {
+            return None;
+        }
+        let k = s.fixes[(s.fixes_head % FIX_LEN + FIX_LEN - 1) % FIX_LEN];
+        let interval = p.accel_match_interval_s;
+        let j = self
+            .fix_before(k.0, 0.8 * interval, 1.05 * interval)
+            .filter(|j| j.0 >= s.level_t_s)?;
+        let (a, fbar, var_a, var_f, _) = self.interval(c, vel_var, T::ZERO, j, k)?;
+        let (so, co) = psi_minus_chi.sin_cos();
+        let f_n = [co * fbar[0] - so * fbar[1], so * fbar[0] + co * fbar[1]];
+        let r = [a[0] - f_n[0], a[1] - f_n[1]];
+        let var = var_a + var_f + psi_var * (fbar[0] * fbar[0] + fbar[1] * fbar[1]);
+        self.state.level_t_s = k.0;
+        (r[0].is_finite() && r[1].is_finite() && var.is_finite() && var > T::ZERO)
+            .then_some((r, var))
     }
 
     #[inline(never)] // less flash, fewer instructions (firmware/README.md)
@@ -764,6 +813,49 @@ mod tests {
         h.initialise_at(0.0, 1e-4);
         let aid = HeadingAid::<f64>::new(&p);
         (p, c, h, aid)
+    }
+
+    /// GIVEN a unit level at heading 30° accelerating at (1.0, 0.5) m/s² north/east, whose
+    /// tilt estimate is off by roll 2°, pitch −1° (heading right, gyro heading χ = 0),
+    /// WHEN one second of specific force and 5 Hz fixes go through the aid,
+    /// THEN the level residual's gravity measurement is the true down vector within 0.2°
+    /// (the error 2.2° leaked `g ε` into the levelled force; what is left is the
+    /// acceleration levelled by the wrong tilt, `|a| ε`), and the next interval starts
+    /// where this one ended.
+    #[test]
+    fn level_residual_measures_the_tilt_error() {
+        let (p, c, _, mut aid) = setup();
+        let (psi, g) = (30f64.to_radians(), c.g);
+        let a = Vec3::new(1.0, 0.5, 0.0);
+        let truth = crate::math::dcm_from_euler(0.0, 0.0, psi);
+        // specific force in the sensor frame, f = Cᵀ (a − gⁿ)
+        let f = truth.transpose().mul_vec(&(a - Vec3::new(0.0, 0.0, g)));
+        let wrong = crate::math::dcm_from_euler(2f64.to_radians(), -1f64.to_radians(), psi).row(2);
+        for k in 0..=120 {
+            let t = k as f64 * 0.01;
+            aid.imu_step(t, 0.0, 0.01, &wrong, &f);
+            if k % 20 == 0 {
+                aid.push_fix(t, [a.0[0] * t, a.0[1] * t]);
+            }
+        }
+        let (r, var) = aid
+            .level_residual(&p, &c, c.gnss_vel_var, psi, 1e-6)
+            .unwrap_or_else(|| panic!("no residual"));
+        assert!(var > 0.0 && var.is_finite());
+        let y = level_gravity(&wrong, psi, g, r);
+        let angle = |u: Vec3<f64>| {
+            u.normalized()
+                .dot(&Vec3::new(0.0, 0.0, 1.0))
+                .acos()
+                .to_degrees()
+        };
+        assert!(angle(wrong) > 2.0, "{}", angle(wrong));
+        assert!(angle(y) < 0.2, "{} (r {r:?})", angle(y));
+        assert_eq!(aid.state().level_t_s, 1.2);
+        // the same interval is not used twice
+        assert!(aid
+            .level_residual(&p, &c, c.gnss_vel_var, psi, 1e-6)
+            .is_none());
     }
 
     #[test]

@@ -232,6 +232,28 @@ pub struct Params {
     /// part, with the horizontal part's magnitude as its noise (extension). Default true
     /// (Paper: false).
     pub tilt_gnss_window: bool,
+    /// The acceleration matching also measures the level error for the tilt filter
+    /// (extension): over each matching interval (`accel_match_interval_s`, not
+    /// overlapping) the GNSS velocity change is the kinematic acceleration, and the
+    /// specific force levelled by the tilt and turned to north by the heading must
+    /// equal it horizontally; a tilt error `ε` leaks `g ε` of gravity into it. Both sides
+    /// cover the same interval of validity time (`gnss_latency_s`), so an acceleration
+    /// that changes within a second (waves, a car's pitching on its springs) is compared
+    /// like with like, unlike the per-sample compensation, which carries the last
+    /// velocity difference forward. Noise per axis: `2σ_v²/Δt²`, `σ_ψ² |F̄|²`, the
+    /// matching's floor (`accel_match_noise_m_s2`) and excess. Only with a valid heading;
+    /// inert without GNSS. Default true (Paper: false).
+    pub tilt_accel_match: bool,
+    /// Scale the reported tilt covariance by what a consistency monitor of the tilt
+    /// innovations sees (extension): their mean over the filter's memory (averaged at
+    /// its own gain) against the variance that mean would have were they white. Wave and
+    /// vehicle accelerations stay correlated over many samples, which the per-sample
+    /// filter counts as independent readings, so its covariance is too small by about the
+    /// number of samples they stay correlated for; a state off by more than its
+    /// covariance shows the same way. Only the reported roll/pitch σ (and the tilt
+    /// variance the heading aiding is given) change: the gains do not, so no accuracy
+    /// is traded. Default true (Paper: false).
+    pub tilt_sigma_monitor: bool,
     /// The GNSS acceleration that the reading surely holds is a floor of the adaptive
     /// noise `S_t` (extension): all of the last velocity difference where it is not
     /// removed (no heading yet, or `gnss_accel_compensation` off); with the turn term, what
@@ -562,6 +584,8 @@ impl Params {
             bias_motion_window_s: 10.0,
             bias_gnss_window_s: 15.0,
             tilt_gnss_window: true,
+            tilt_accel_match: true,
+            tilt_sigma_monitor: true,
             adaptive_noise_gnss_floor: true,
             tilt_accel_inflation_m2_s4: 0.0,
             detector_window_s: 0.25,
@@ -656,6 +680,8 @@ impl Params {
             bias_motion_window_s: 0.0,
             bias_gnss_window_s: 0.0,
             tilt_gnss_window: false,
+            tilt_accel_match: false,
+            tilt_sigma_monitor: false,
             adaptive_noise_gnss_floor: false,
             heading_rest_gate: false,
             heading_init_fixes: 1,

@@ -280,6 +280,18 @@ pub struct TiltState<T> {
     pub accel_vibration_memory_m_s2: [Vec3<T>; 2],
     /// The vibration low-pass holds a value.
     pub accel_vibration_valid: bool,
+    /// Consistency monitor (`tilt_sigma_monitor`): the innovation across the state
+    /// averaged at the filter's own gain, m/s².
+    pub monitor_mean_m_s2: Vec3<T>,
+    /// The variance per axis that average would have were the innovations white, (m/s²)².
+    pub monitor_var: T,
+    /// Running mean of `|mean|² / (2 var)`: about 1 for white innovations, about the
+    /// number of samples over which they stay correlated otherwise (or more, for a state
+    /// off by more than `P1` says); it scales the reported covariance when above 1.
+    pub monitor_ratio: T,
+    /// Monitor steps since the start or the last re-opening (the ratio's running mean is
+    /// a plain mean over its first steps).
+    pub monitor_steps: u32,
 }
 
 impl<T: Real> TiltState<T> {
@@ -302,8 +314,55 @@ impl<T: Real> TiltState<T> {
             accel_vibration_m_s2: Vec3::zero(),
             accel_vibration_memory_m_s2: [Vec3::zero(); 2],
             accel_vibration_valid: false,
+            monitor_mean_m_s2: Vec3::zero(),
+            monitor_var: T::ZERO,
+            monitor_ratio: T::ONE,
+            monitor_steps: 0,
         }
     }
+}
+
+/// Samples of the filter's memory (`1/k`) over which the monitor's ratio is averaged.
+const MONITOR_MEMORIES: f64 = 8.0;
+/// Longest averaging time of the monitor's ratio, s.
+const MONITOR_MAX_S: f64 = 60.0;
+/// Largest scale of the reported covariance.
+const MONITOR_MAX_RATIO: f64 = 1e4;
+
+/// One step of the consistency monitor (extension, `tilt_sigma_monitor`): the filter
+/// takes each innovation for white noise of variance `S = g² P1 + r1` per axis; averaged
+/// at the filter's own gain `k = g² P1 / S` (the memory over which the state averages the
+/// readings), white innovations would give a mean of variance `V = Σ (1 − k)^{2i} k² S`.
+/// Wave or vehicle accelerations that stay correlated over `n` samples make it about
+/// `n V`, and the state's error is then about `n` times `P1` too (the state averages
+/// `n`-fold fewer independent readings than it counts); so does a state off by more than
+/// `P1` says. The running mean of `|mean|² / (2 V)` scales the reported covariance.
+fn monitor_step<T: Real>(s: &mut TiltState<T>, e: &Vec3<T>, r1: T, g: T, dt: T) {
+    let x = s.down;
+    let ep = *e - x.scale(x.dot(e));
+    let hph = g * g * s.cov.trace_across(&x) * T::HALF;
+    let sv = hph + r1;
+    if !(sv > T::ZERO) || !ep.is_finite() {
+        return;
+    }
+    let k = hph / sv;
+    let keep = T::ONE - k;
+    s.monitor_mean_m_s2 = s.monitor_mean_m_s2.scale(keep) + ep.scale(k);
+    s.monitor_var = s.monitor_var * keep * keep + k * k * sv;
+    if !(s.monitor_var > T::ZERO) {
+        return;
+    }
+    let q = s.monitor_mean_m_s2.norm_sq() / (T::TWO * s.monitor_var);
+    if !q.is_finite() {
+        return;
+    }
+    let q = q.min(T::from_f64(MONITOR_MAX_RATIO));
+    s.monitor_steps = s.monitor_steps.saturating_add(1);
+    let b = (k / T::from_f64(MONITOR_MEMORIES))
+        .max(dt / T::from_f64(MONITOR_MAX_S))
+        .max(T::ONE / T::from_f64(f64::from(s.monitor_steps)))
+        .min(T::ONE);
+    s.monitor_ratio += (q - s.monitor_ratio) * b;
 }
 
 /// The tilt filter.
@@ -348,6 +407,10 @@ impl<T: Real> TiltFilter<T> {
         self.state.accel_vibration_valid = false;
         self.state.accel_ext_m_s2 = Vec3::zero();
         self.state.innovation_sq_filled = 0;
+        self.state.monitor_mean_m_s2 = Vec3::zero();
+        self.state.monitor_var = T::ZERO;
+        self.state.monitor_ratio = T::ONE;
+        self.state.monitor_steps = 0;
     }
 
     /// Add the tilt error that a change `delta_bias` (rad/s) of the gyro-bias estimate
@@ -653,6 +716,9 @@ impl<T: Real> TiltFilter<T> {
         if accel_detected {
             r1 += c.tilt_accel_inflation;
         }
+        if p.tilt_sigma_monitor && !at_rest {
+            monitor_step(s, &e, r1, g, c.dt);
+        }
         if !self.correct(p, &e, r1, g) {
             return out;
         }
@@ -765,6 +831,27 @@ impl<T: Real> TiltFilter<T> {
         self.correct(p, &e, r1, g)
     }
 
+    /// A level measurement `y = g x + noise(r1 I)` across the state (the acceleration
+    /// matching's level residual, `tilt_accel_match`): no low-pass, no adaptive noise, no
+    /// `a⁺` change; refused (returns false) when its innovation across the state exceeds
+    /// the χ²₂ 99.9 % gate of what the covariance and `r1` predict. Unlike a long mean,
+    /// one interval is not the better evidence: a heading error or a velocity the receiver
+    /// filtered shows there first.
+    pub fn update_level(&mut self, p: &Params, c: &Coefficients<T>, y: &Vec3<T>, r1: T) -> bool {
+        if !(r1 > T::ZERO) {
+            return false;
+        }
+        let g = c.g;
+        let x = self.state.down;
+        let e = *y - x.scale(g);
+        let ep = e - x.scale(x.dot(&e));
+        let predicted = g * g * self.state.cov.trace_across(&x) + T::TWO * r1;
+        if !(T::TWO * ep.norm_sq() <= T::from_f64(GRAVITY_GATE) * predicted) {
+            return false;
+        }
+        self.correct(p, &ep, r1, g)
+    }
+
     /// Posterior down vector `x⁺` (unit in Recommended mode).
     pub fn down(&self) -> Vec3<T> {
         self.state.down
@@ -773,7 +860,19 @@ impl<T: Real> TiltFilter<T> {
     /// Roll and pitch (rad) with their 1σ (rad), by first-order propagation of `P1`
     /// plus `consider_var (I − x xᵀ)`, a tilt variance (rad²) the filter does not carry
     /// (the unestimated accelerometer bias, `accel_bias_sigma_m_s2`).
+    /// The covariance is the filter's scaled by the consistency monitor's ratio when it
+    /// exceeds 1 (`tilt_sigma_monitor`; the ratio stays 1 when it is off).
     pub fn roll_pitch_with_sigma(&self, consider_var: T) -> ((T, T), (T, T)) {
+        self.roll_pitch_with_sigma_scaled(consider_var, self.state.monitor_ratio.max(T::ONE))
+    }
+
+    /// [`TiltFilter::roll_pitch_with_sigma`] with the filter's own covariance (no monitor
+    /// scale): what the gains assume, for the heading aiding's matching noise.
+    pub fn roll_pitch_with_filter_sigma(&self, consider_var: T) -> ((T, T), (T, T)) {
+        self.roll_pitch_with_sigma_scaled(consider_var, T::ONE)
+    }
+
+    fn roll_pitch_with_sigma_scaled(&self, consider_var: T, scale: T) -> ((T, T), (T, T)) {
         let x = self.state.down;
         let (roll, pitch) = crate::math::roll_pitch_from_down(&x);
         let (x1, x2, x3) = (x.0[0], x.0[1], x.0[2]);
@@ -785,7 +884,8 @@ impl<T: Real> TiltFilter<T> {
         // ∂φ/∂x and ∂θ/∂x of eq. 2–3.
         let jr = Vec3::new(T::ZERO, x3 / h2s, -x2 / h2s);
         let jp = Vec3::new(-h / r2, x1 * x2 / (h * r2), x1 * x3 / (h * r2));
-        let p = &(self.state.cov.matrix(&x) + crate::math::perp_projector(&x, consider_var));
+        let p = &(self.state.cov.matrix(&x).scale(scale)
+            + crate::math::perp_projector(&x, consider_var));
         let var_r = jr.dot(&p.mul_vec(&jr)).max(T::ZERO);
         let var_p = jp.dot(&p.mul_vec(&jp)).max(T::ZERO);
         ((roll, pitch), (var_r.sqrt(), var_p.sqrt()))
@@ -929,6 +1029,89 @@ mod tests {
             assert!((frob - l2).abs() < 1e-12, "{u:?} {d:?}: {frob} vs {l2}");
             assert!(w.norm_sq() + 1e-18 >= l2);
         }
+    }
+
+    /// A static unit read with `noise` added per sample (`vibration_lowpass`: the default
+    /// 0.1 s low-pass of the GNSS-aided path, else the raw reading); returns the monitor's
+    /// ratio at the end and the mean of `err² / σ²` over the second half (roll and pitch
+    /// summed) with the monitored and with the filter's own σ.
+    fn monitored_static_run(
+        vibration_lowpass: bool,
+        mut noise: impl FnMut() -> Vec3<f64>,
+    ) -> (f64, f64, f64) {
+        let (mut p, _) = setup();
+        if !vibration_lowpass {
+            p.accel_vibration_lowpass_s = 0.0;
+        }
+        let c = p.coefficients(0.01).unwrap_or_else(|e| panic!("{e}"));
+        let mut f = TiltFilter::new(&p, &c);
+        f.initialise(&p, &c, &Vec3::new(0.0, 0.0, c.g));
+        let (n, mut with, mut without) = (60_000, 0.0, 0.0);
+        for k in 0..n {
+            f.predict(&p, &c, &Vec3::zero(), 0.01, &Mat3::zero());
+            let y = Vec3::new(0.0, 0.0, c.g) + noise();
+            f.update(&p, &c, &y, 0.0, false, false, false, f64::INFINITY, 0.0);
+            if k >= n / 2 {
+                let ((r, pi), (sr, sp)) = f.roll_pitch_with_sigma(0.0);
+                let (_, (fr, fp)) = f.roll_pitch_with_filter_sigma(0.0);
+                with += (r * r + pi * pi) / (sr * sr + sp * sp);
+                without += (r * r + pi * pi) / (fr * fr + fp * fp);
+            }
+        }
+        let m = (n / 2) as f64;
+        (f.state().monitor_ratio, with / m, without / m)
+    }
+
+    /// Gaussian samples from a fixed linear congruential generator (Box–Muller).
+    fn gauss(seed: &mut u64) -> f64 {
+        let mut uniform = || {
+            *seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            ((*seed >> 11) as f64 + 0.5) / (1u64 << 53) as f64
+        };
+        let (u, v) = (uniform(), uniform());
+        (-2.0 * u.ln()).sqrt() * (core::f64::consts::TAU * v).cos()
+    }
+
+    fn white(seed: &mut u64) -> Vec3<f64> {
+        Vec3::new(gauss(seed), gauss(seed), gauss(seed)).scale(0.03)
+    }
+
+    /// GIVEN a static unit whose readings carry white noise of the modelled variance,
+    /// WHEN the tilt filter measures the raw reading, THEN the consistency monitor's ratio
+    /// stays below 1.6 and the σ is not inflated (measured: ratio 0.32, `err²/σ²` 0.34, the
+    /// adaptive noise's own margin); WHEN it measures the 0.1 s vibration low-pass (the
+    /// GNSS-aided path, whose output is correlated over about ten samples but counted as
+    /// white with the low-pass's smaller variance), THEN the filter's own σ is
+    /// overconfident and the monitored σ is not (7.1 → 1.2); WHEN the readings carry a
+    /// horizontal acceleration correlated over 2 s (as waves), THEN the ratio is large and
+    /// the monitored σ covers most of the error the filter's own σ does not (ratio 134,
+    /// `err²/σ²` 419 → 3.0).
+    #[test]
+    fn monitor_tells_white_from_correlated_innovations() {
+        let mut seed = 7u64;
+        let (ratio, with, without) = monitored_static_run(false, || white(&mut seed));
+        assert!(ratio < 1.6, "white: ratio {ratio}");
+        assert!(with < 2.0, "white: err²/σ² {with} ({without})");
+        let (ratio, with, without) = monitored_static_run(true, || white(&mut seed));
+        assert!(ratio > 3.0, "low-passed: ratio {ratio}");
+        assert!(
+            (0.5..2.0).contains(&with) && without > 3.0,
+            "low-passed: {with} {without}"
+        );
+        let (mut seed, mut a) = (11u64, Vec3::zero());
+        let rho = (-0.01f64 / 2.0).exp();
+        let (ratio, with, without) = monitored_static_run(false, || {
+            let w = Vec3::new(gauss(&mut seed), gauss(&mut seed), 0.0);
+            a = a.scale(rho) + w.scale(0.3 * (1.0 - rho * rho).sqrt());
+            a + white(&mut seed)
+        });
+        assert!(ratio > 10.0, "correlated: ratio {ratio}");
+        assert!(
+            with < 5.0 && without > 30.0 * with,
+            "correlated: {with} {without}"
+        );
     }
 
     #[test]

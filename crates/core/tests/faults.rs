@@ -388,6 +388,89 @@ fn gnss_mean_windows_learn_the_bias_on_waves() {
     }
 }
 
+/// GIVEN the ship's waves (GNSS velocity at 5 Hz; a heading from the acceleration matching),
+/// WHEN the acceleration matching also measures the level error (`tilt_accel_match`: the
+/// GNSS velocity change over each second against the specific force levelled by the tilt
+/// over the same second),
+/// THEN the inclination RMSE after the first 5 minutes is at least 5 % smaller on every
+/// seed than without it (measured 0.41/0.33/0.47° against 0.47/0.38/0.56°).
+#[test]
+fn level_residual_sharpens_the_tilt_on_waves() {
+    for seed in 1..=3 {
+        let run = simulate(&SimConfig::new(
+            Scenario::Ship,
+            Scenario::Ship.default_profile(),
+            seed,
+        ));
+        let base = common::params_for(&run, Mode::Recommended);
+        let after = |s: &Series| {
+            let e: Vec<f64> = s
+                .t_s
+                .iter()
+                .zip(&s.err_deg)
+                .filter(|(t, _)| **t >= 300.0)
+                .map(|(_, e)| *e)
+                .collect();
+            (e.iter().map(|e| e * e).sum::<f64>() / e.len() as f64).sqrt()
+        };
+        let with = after(&run_series(&run, base));
+        let without = after(&run_series(
+            &run,
+            Params {
+                tilt_accel_match: false,
+                ..base
+            },
+        ));
+        println!("ship seed {seed}: inclination RMSE after 5 min {with:.3} deg ({without:.3} deg without)");
+        assert!(with < 0.95 * without, "seed {seed}: {with} {without}");
+    }
+}
+
+/// GIVEN the ship's waves, whose accelerations stay correlated over seconds (the per-sample
+/// tilt filter counts each reading as independent),
+/// WHEN the consistency monitor scales the reported tilt covariance
+/// (`tilt_sigma_monitor`),
+/// THEN the tilt itself is bit-identical with and without it (it changes no gain), and the
+/// inclination error after the first 5 minutes is within 3 times its reported variance on
+/// every seed (`err² / (σ_r² + σ_p²)` in the mean, with the simulated sensor's own
+/// accelerometer-bias σ; measured 2.4/2.1/2.5, against 26/17/31 without the monitor).
+#[test]
+fn tilt_sigma_monitor_sees_the_waves() {
+    for seed in 1..=3 {
+        let run = simulate(&SimConfig::new(
+            Scenario::Ship,
+            Scenario::Ship.default_profile(),
+            seed,
+        ));
+        let base = common::params_for(&run, Mode::Recommended);
+        let ratio = |s: &Series| {
+            let r: Vec<f64> = s
+                .t_s
+                .iter()
+                .zip(s.err_deg.iter().zip(&s.sigma_deg))
+                .filter(|(t, _)| **t >= 300.0)
+                .map(|(_, (e, sg))| (e / sg).powi(2))
+                .collect();
+            r.iter().sum::<f64>() / r.len() as f64
+        };
+        let with = run_series(&run, base);
+        let without = run_series(
+            &run,
+            Params {
+                tilt_sigma_monitor: false,
+                ..base
+            },
+        );
+        assert_eq!(
+            with.err_deg, without.err_deg,
+            "seed {seed}: the monitor moved the tilt"
+        );
+        let (w, wo) = (ratio(&with), ratio(&without));
+        println!("ship seed {seed}: err²/σ² after 5 min {w:.2} ({wo:.2} without the monitor)");
+        assert!(w < 3.0 && w < wo, "seed {seed}: {w} {wo}");
+    }
+}
+
 /// GIVEN S2 with no GNSS at all (an aircraft whose straight segments include smooth speed
 /// changes: to the gyro and the accelerometer a level, straight acceleration looks like a
 /// rest),

@@ -134,6 +134,8 @@ fn entries() -> Vec<Entry> {
         f64_entry!(bias_motion_window_s, "gyro-bias motion windows while acceleration is detected [s]; 0 = off"),
         f64_entry!(bias_gnss_window_s, "half length of the gyro-bias GNSS mean windows [s]; 0 = off"),
         bool_entry!(tilt_gnss_window, "each half of a GNSS mean window also measures gravity for the tilt filter"),
+        bool_entry!(tilt_accel_match, "the acceleration matching also measures the level error for the tilt filter (GNSS velocity change against the levelled specific force, same interval)"),
+        bool_entry!(tilt_sigma_monitor, "scale the reported tilt covariance by the consistency monitor of the tilt innovations (correlated accelerations, a state off by more than P)"),
         bool_entry!(adaptive_noise_gnss_floor, "the GNSS acceleration the reading surely holds (not compensated, beyond the velocity noise) is a floor of S_t"),
         f64_entry!(accel_lowpass_s, "time constant of the gyro-carried low-pass on the tilt measurement [s]; 0 = off"),
         enum_entry!(accel_lowpass_filter, "shape of that low-pass", AccelLowpass { "first_order" => FirstOrder, "butterworth" => Butterworth }),
