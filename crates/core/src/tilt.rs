@@ -807,6 +807,26 @@ impl<T: Real> TiltFilter<T> {
     /// the χ²₂ 99.9 % gate of what the covariance and `r1` predict, the covariance across
     /// the state first opens to match it (the per-sample updates had made it overconfident).
     pub fn update_gravity(&mut self, p: &Params, c: &Coefficients<T>, y: &Vec3<T>, r1: T) -> bool {
+        self.update_external(p, c, y, r1, true)
+    }
+
+    /// A level measurement `y = g x + noise(r1 I)` (the acceleration matching's level
+    /// residual, `tilt_accel_match`), as [`TiltFilter::update_gravity`] but refused
+    /// (returns false) beyond the gate: one interval is not better evidence than the
+    /// state, and a heading error or a velocity the receiver filtered shows there first.
+    pub fn update_level(&mut self, p: &Params, c: &Coefficients<T>, y: &Vec3<T>, r1: T) -> bool {
+        self.update_external(p, c, y, r1, false)
+    }
+
+    /// The two above: beyond the gate, open the covariance (`open`) or refuse.
+    fn update_external(
+        &mut self,
+        p: &Params,
+        c: &Coefficients<T>,
+        y: &Vec3<T>,
+        r1: T,
+        open: bool,
+    ) -> bool {
         if !(r1 > T::ZERO) {
             return false;
         }
@@ -817,39 +837,22 @@ impl<T: Real> TiltFilter<T> {
         let predicted = g * g * self.state.cov.trace_across(&x) + T::TWO * r1;
         let seen = ep.norm_sq();
         // per axis the predicted variance is `predicted / 2`: the χ²₂ statistic is `2 seen / predicted`
-        if T::TWO * seen > T::from_f64(GRAVITY_GATE) * predicted {
+        let gate = T::from_f64(GRAVITY_GATE) * predicted;
+        if !open && !(T::TWO * seen <= gate) {
+            return false;
+        }
+        if T::TWO * seen > gate {
             // at most to a direction about which nothing is known, as `reopen` (a reading
             // of 1e14 m/s² in f32 opened it to ∞; found by fuzzing)
             let room = (T::from_f64(LOST_VAR) - self.state.cov.trace() * T::HALF).max(T::ZERO);
-            let open = ((seen - predicted) / (T::TWO * g * g)).min(room);
-            self.state.cov = match self.state.cov.add_across(&x, open) {
+            let by = ((seen - predicted) / (T::TWO * g * g)).min(room);
+            self.state.cov = match self.state.cov.add_across(&x, by) {
                 #[cfg(feature = "full-covariance")]
                 TiltCovariance::Full(m) => TiltCovariance::Full(cap(p, m)),
                 structured => structured,
             };
         }
         self.correct(p, &e, r1, g)
-    }
-
-    /// A level measurement `y = g x + noise(r1 I)` across the state (the acceleration
-    /// matching's level residual, `tilt_accel_match`): no low-pass, no adaptive noise, no
-    /// `a⁺` change; refused (returns false) when its innovation across the state exceeds
-    /// the χ²₂ 99.9 % gate of what the covariance and `r1` predict. Unlike a long mean,
-    /// one interval is not the better evidence: a heading error or a velocity the receiver
-    /// filtered shows there first.
-    pub fn update_level(&mut self, p: &Params, c: &Coefficients<T>, y: &Vec3<T>, r1: T) -> bool {
-        if !(r1 > T::ZERO) {
-            return false;
-        }
-        let g = c.g;
-        let x = self.state.down;
-        let e = *y - x.scale(g);
-        let ep = e - x.scale(x.dot(&e));
-        let predicted = g * g * self.state.cov.trace_across(&x) + T::TWO * r1;
-        if !(T::TWO * ep.norm_sq() <= T::from_f64(GRAVITY_GATE) * predicted) {
-            return false;
-        }
-        self.correct(p, &ep, r1, g)
     }
 
     /// Posterior down vector `x⁺` (unit in Recommended mode).

@@ -337,12 +337,7 @@ fn motion_windows_learn_the_bias_on_waves() {
 #[test]
 fn gnss_mean_windows_learn_the_bias_on_waves() {
     for seed in 1..=3 {
-        let run = simulate(&SimConfig::new(
-            Scenario::Ship,
-            Scenario::Ship.default_profile(),
-            seed,
-        ));
-        let base = common::params_for(&run, Mode::Recommended);
+        let (run, base) = ship(seed);
         let mut est = Estimator::<f64>::new(base, run.dt_s).unwrap_or_else(|e| panic!("{e}"));
         let mut gnss = run.gnss.iter().peekable();
         let (mut worst, mut sq, mut n) = (0.0f64, 0.0f64, 0usize);
@@ -388,6 +383,29 @@ fn gnss_mean_windows_learn_the_bias_on_waves() {
     }
 }
 
+/// The ship scenario of `seed` with its recommended parameters.
+fn ship(seed: u64) -> (SimRun, Params) {
+    let run = simulate(&SimConfig::new(
+        Scenario::Ship,
+        Scenario::Ship.default_profile(),
+        seed,
+    ));
+    let p = common::params_for(&run, Mode::Recommended);
+    (run, p)
+}
+
+/// Mean of `f(error, σ)` (degrees) over the samples from 5 minutes on.
+fn mean_after_5_min(s: &Series, f: impl Fn(f64, f64) -> f64) -> f64 {
+    let v: Vec<f64> = s
+        .t_s
+        .iter()
+        .zip(s.err_deg.iter().zip(&s.sigma_deg))
+        .filter(|(t, _)| **t >= 300.0)
+        .map(|(_, (e, sg))| f(*e, *sg))
+        .collect();
+    v.iter().sum::<f64>() / v.len() as f64
+}
+
 /// GIVEN the ship's waves (GNSS velocity at 5 Hz; a heading from the acceleration matching),
 /// WHEN the acceleration matching also measures the level error (`tilt_accel_match`: the
 /// GNSS velocity change over each second against the specific force levelled by the tilt
@@ -397,24 +415,10 @@ fn gnss_mean_windows_learn_the_bias_on_waves() {
 #[test]
 fn level_residual_sharpens_the_tilt_on_waves() {
     for seed in 1..=3 {
-        let run = simulate(&SimConfig::new(
-            Scenario::Ship,
-            Scenario::Ship.default_profile(),
-            seed,
-        ));
-        let base = common::params_for(&run, Mode::Recommended);
-        let after = |s: &Series| {
-            let e: Vec<f64> = s
-                .t_s
-                .iter()
-                .zip(&s.err_deg)
-                .filter(|(t, _)| **t >= 300.0)
-                .map(|(_, e)| *e)
-                .collect();
-            (e.iter().map(|e| e * e).sum::<f64>() / e.len() as f64).sqrt()
-        };
-        let with = after(&run_series(&run, base));
-        let without = after(&run_series(
+        let (run, base) = ship(seed);
+        let rmse = |s: &Series| mean_after_5_min(s, |e, _| e * e).sqrt();
+        let with = rmse(&run_series(&run, base));
+        let without = rmse(&run_series(
             &run,
             Params {
                 tilt_accel_match: false,
@@ -437,22 +441,8 @@ fn level_residual_sharpens_the_tilt_on_waves() {
 #[test]
 fn tilt_sigma_monitor_sees_the_waves() {
     for seed in 1..=3 {
-        let run = simulate(&SimConfig::new(
-            Scenario::Ship,
-            Scenario::Ship.default_profile(),
-            seed,
-        ));
-        let base = common::params_for(&run, Mode::Recommended);
-        let ratio = |s: &Series| {
-            let r: Vec<f64> = s
-                .t_s
-                .iter()
-                .zip(s.err_deg.iter().zip(&s.sigma_deg))
-                .filter(|(t, _)| **t >= 300.0)
-                .map(|(_, (e, sg))| (e / sg).powi(2))
-                .collect();
-            r.iter().sum::<f64>() / r.len() as f64
-        };
+        let (run, base) = ship(seed);
+        let ratio = |s: &Series| mean_after_5_min(s, |e, sg| (e / sg).powi(2));
         let with = run_series(&run, base);
         let without = run_series(
             &run,
