@@ -6,15 +6,18 @@
 //! updates of all seeds and compared with the 95 % band of χ²(M)/M for its M updates. Prints,
 //! per scenario and quantity, the time-averaged seed-averaged NEES and the fraction of samples
 //! inside the band, and the mean NIS with its band; asserts only that everything is finite
-//! (the figures are for the report, not a gate).
+//! (the figures are for the report, not a gate). The filter is given the simulated sensor's
+//! own noise model (`common::params_for`), as a consistency test must.
 //!
 //! ```sh
 //! cargo test --release -p cascade-ahrs --test monte_carlo -- --ignored --nocapture
 //! ```
 
-use cascade_ahrs::{Estimator, Flags, GnssOutcome, Params};
+use cascade_ahrs::{Estimator, Flags, GnssOutcome, Mode};
 use cascade_ahrs_sim::{simulate, Scenario, SimConfig};
 use std::f64::consts::PI;
+
+mod common;
 
 const SEEDS: u64 = 50;
 /// χ²(50) quantiles 0.025 and 0.975, divided by 50.
@@ -52,8 +55,11 @@ fn scenario_nees(sc: Scenario) -> ([NeesRow; 6], (f64, usize)) {
             sum = vec![[0.0; 6]; run.imu.len()];
             cnt = vec![[0; 6]; run.imu.len()];
         }
-        let mut est =
-            Estimator::<f64>::new(Params::default(), run.dt_s).expect("default parameters");
+        // the recommended parameters told the simulated sensor's own noise model (its noise
+        // densities, g, its accelerometer bias RMS and the 0.005 m/s² residual): a
+        // consistency test holds the filter to the noise it is told
+        let params = common::params_for(&run, Mode::Recommended);
+        let mut est = Estimator::<f64>::new(params, run.dt_s).expect("sensor parameters");
         let mut gnss = run.gnss.iter().peekable();
         for (i, (imu, truth)) in run.imu.iter().zip(&run.truth).enumerate().take(sum.len()) {
             est.update_imu(imu.t_s, imu.gyr_rad_s, imu.acc_m_s2);
