@@ -342,14 +342,24 @@ fn monitor_step<T: Real>(s: &mut TiltState<T>, e: &Vec3<T>, r1: T, g: T, dt: T) 
     let ep = *e - x.scale(x.dot(e));
     let hph = g * g * s.cov.trace_across(&x) * T::HALF;
     let sv = hph + r1;
-    if !(sv > T::ZERO) || !ep.is_finite() {
+    // (an infinite S made k = 0 and k² S = 0·∞ = NaN in the variance; found by fuzzing)
+    if !(sv > T::ZERO && sv.is_finite() && ep.is_finite()) {
         return;
     }
     let k = hph / sv;
     let keep = T::ONE - k;
-    s.monitor_mean_m_s2 = s.monitor_mean_m_s2.scale(keep) + ep.scale(k);
-    s.monitor_var = s.monitor_var * keep * keep + k * k * sv;
-    if !(s.monitor_var > T::ZERO) {
+    let mean = s.monitor_mean_m_s2.scale(keep) + ep.scale(k);
+    let var = s.monitor_var * keep * keep + k * k * sv;
+    if !(mean.is_finite() && var.is_finite()) {
+        // beyond the float range (f32 readings of 1e19 m/s²): start the average again
+        // rather than carry ∞·0 = NaN (found by fuzzing)
+        s.monitor_mean_m_s2 = Vec3::zero();
+        s.monitor_var = T::ZERO;
+        return;
+    }
+    s.monitor_mean_m_s2 = mean;
+    s.monitor_var = var;
+    if !(var > T::ZERO) {
         return;
     }
     let q = s.monitor_mean_m_s2.norm_sq() / (T::TWO * s.monitor_var);
