@@ -351,7 +351,7 @@ fn monitor_step<T: Real>(s: &mut TiltState<T>, e: &Vec3<T>, r1: T, g: T, dt: T) 
     let mean = s.monitor_mean_m_s2.scale(keep) + ep.scale(k);
     let var = s.monitor_var * keep * keep + k * k * sv;
     if !(mean.is_finite() && var.is_finite()) {
-        // beyond the float range (f32 readings of 1e19 m/s²): start the average again
+        // beyond the float range (huge f32 readings): start the average again
         // rather than carry ∞·0 = NaN (found by fuzzing)
         s.monitor_mean_m_s2 = Vec3::zero();
         s.monitor_var = T::ZERO;
