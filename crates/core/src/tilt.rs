@@ -342,30 +342,29 @@ fn monitor_step<T: Real>(s: &mut TiltState<T>, e: &Vec3<T>, r1: T, g: T, dt: T) 
     let ep = *e - x.scale(x.dot(e));
     let hph = g * g * s.cov.trace_across(&x) * T::HALF;
     let sv = hph + r1;
-    // (an infinite S made k = 0 and k² S = 0·∞ = NaN in the variance; found by fuzzing)
-    if !(sv > T::ZERO && sv.is_finite() && ep.is_finite()) {
+    if !(sv > T::ZERO) || !ep.is_finite() {
         return;
     }
     let k = hph / sv;
     let keep = T::ONE - k;
     let mean = s.monitor_mean_m_s2.scale(keep) + ep.scale(k);
     let var = s.monitor_var * keep * keep + k * k * sv;
-    if !(mean.is_finite() && var.is_finite()) {
-        // beyond the float range (huge f32 readings): start the average again
-        // rather than carry ∞·0 = NaN (found by fuzzing)
-        s.monitor_mean_m_s2 = Vec3::zero();
-        s.monitor_var = T::ZERO;
+    let q = mean.norm_sq() / (T::TWO * var);
+    if !(var > T::ZERO && var.is_finite() && q.is_finite()) {
+        if !(var.is_finite() && mean.is_finite()) {
+            // beyond the float range (an infinite S gave k² S = 0·∞; huge f32 readings
+            // overflowed the variance, then ∞·(1 − k)² = NaN): start the average again
+            // (both found by fuzzing)
+            s.monitor_mean_m_s2 = Vec3::zero();
+            s.monitor_var = T::ZERO;
+        } else {
+            s.monitor_mean_m_s2 = mean;
+            s.monitor_var = var;
+        }
         return;
     }
     s.monitor_mean_m_s2 = mean;
     s.monitor_var = var;
-    if !(var > T::ZERO) {
-        return;
-    }
-    let q = s.monitor_mean_m_s2.norm_sq() / (T::TWO * s.monitor_var);
-    if !q.is_finite() {
-        return;
-    }
     let q = q.min(T::from_f64(MONITOR_MAX_RATIO));
     s.monitor_steps = s.monitor_steps.saturating_add(1);
     let b = (k / T::from_f64(MONITOR_MEMORIES))
