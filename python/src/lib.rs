@@ -478,6 +478,7 @@ impl PyEstimator {
         d.set_item("tilt_reopened", k.tilt_reopened)?;
         d.set_item("accel_match_updates", k.accel_match_updates)?;
         d.set_item("heading_reinits", k.heading_reinits)?;
+        d.set_item("motion_alignments", k.motion_alignments)?;
         d.into_py_any(py)
     }
     fn set_gyro_bias(&mut self, bias_rad_s: [f64; 3], sigma_rad_s: f64) {

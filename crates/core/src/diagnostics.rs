@@ -47,6 +47,9 @@ impl Flags {
     /// Acceleration matching re-initialised the heading at the last GNSS fix: several
     /// consecutive matchings disagreed with it (extension, `heading_aid.rs`).
     pub const HEADING_REINIT: Flags = Flags(1 << 19);
+    /// The in-motion alignment set roll, pitch and heading at the last GNSS fix
+    /// (extension, `motion_alignment`, `alignment.rs`).
+    pub const MOTION_ALIGNED: Flags = Flags(1 << 20);
     /// Skipped: NaN or infinite gyro, accelerometer or time.
     pub const SKIP_NON_FINITE: Flags = Flags(1 << 12);
     /// Skipped: accelerometer exactly zero on all axes.
@@ -121,6 +124,8 @@ pub struct Counters {
     pub accel_match_updates: u64,
     /// Heading re-initialisations by acceleration matching.
     pub heading_reinits: u64,
+    /// Attitudes set by the in-motion alignment (`motion_alignment`).
+    pub motion_alignments: u64,
 }
 
 impl Counters {

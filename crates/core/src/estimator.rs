@@ -1,5 +1,6 @@
 //! The cascade (ALGORITHM.md §7): detector → tilt → gyro bias → heading.
 
+use crate::alignment::{AlignmentState, FitNoise, MotionAlignment};
 use crate::detector::{AccelDetector, DetectorState};
 use crate::diagnostics::{Counters, Flags, Internals, HEADING_VALID_MAX_SIGMA_RAD};
 use crate::gyro_bias::{FixContext, GyroBiasFilter, GyroBiasState, MotionInput};
@@ -164,6 +165,10 @@ pub struct State<T> {
     pub rest_anchored: bool,
     /// Heading aiding (extension, `heading_aid.rs`).
     pub heading_aid: HeadingAidState<T>,
+    /// In-motion alignment window (extension, `alignment.rs`).
+    pub alignment: AlignmentState<T>,
+    /// The in-motion alignment has set the attitude since the tilt was last lost.
+    pub aligned: bool,
 }
 
 /// The three-filter cascade, generic over `f32`/`f64`.
@@ -204,6 +209,9 @@ pub struct Estimator<T: Real> {
     rest_anchored: bool,
     // heading aiding (extension, heading_aid.rs)
     aid: HeadingAid<T>,
+    // in-motion alignment (extension, alignment.rs)
+    align: MotionAlignment<T>,
+    aligned: bool,
 }
 
 impl<T: Real> Estimator<T> {
@@ -239,6 +247,8 @@ impl<T: Real> Estimator<T> {
             tilt_lost: false,
             rest_anchored: false,
             aid: HeadingAid::new(&params),
+            align: MotionAlignment::default(),
+            aligned: false,
         })
     }
 
@@ -267,6 +277,8 @@ impl<T: Real> Estimator<T> {
         self.tilt_lost = false;
         self.rest_anchored = false;
         self.aid = HeadingAid::new(&self.params);
+        self.align.clear();
+        self.aligned = false;
     }
 
     /// The parameters in use.
@@ -306,6 +318,7 @@ impl<T: Real> Estimator<T> {
             Flags::SATURATED,
             Flags::TILT_REOPENED,
             Flags::HEADING_REINIT,
+            Flags::MOTION_ALIGNED,
         ]
         .iter()
         .fold(0u32, |m, f| m | f.0);
@@ -405,10 +418,14 @@ impl<T: Real> Estimator<T> {
             self.gyro_bias.abandon_window();
             self.rest.clear();
             self.heading.inflate(var);
+            // lost again: a new alignment may set it
+            self.align.clear();
+            self.aligned = false;
         }
         if accel_saturated {
             self.gyro_bias.abandon_window();
             self.rest.clear();
+            self.align.clear();
         }
 
         // The rate over the step: ω_{k−1} held (paper), the midpoint of ω_{k−1} and ω_k, or ω_k.
@@ -520,10 +537,22 @@ impl<T: Real> Estimator<T> {
             _ => T::ZERO,
         };
         if noise_cap.is_finite() && p.bias_motion_window_s > 0.0 {
-            // the floor's mean over about a motion window: the external acceleration a
-            // reading at any one instant of the motion holds (the window's two ends)
+            // the mean over about a motion window of the GNSS acceleration (per axis, less
+            // the velocity noise's): the external acceleration a reading at any one instant
+            // of the motion holds (the window's two ends). All of it, compensated or not:
+            // the motion windows read the uncompensated reading (with the compensation's
+            // remainder instead, the marine platform's windows were sure of a 10 s wave
+            // window and took the bias 1 °/s off).
+            let raw_floor = match self.gnss_accel {
+                Some((ta, an)) if t_s - ta < GNSS_ACCEL_MAX_AGE_S => {
+                    (an.norm_sq() * T::from_f64(1.0 / 3.0) - self.gnss_accel_noise)
+                        .max(T::ZERO)
+                        .min(noise_cap)
+                }
+                _ => T::ZERO,
+            };
             let b = (dt_s / p.bias_motion_window_s).min(1.0);
-            self.floor_mean += (noise_floor - self.floor_mean) * T::from_f64(b);
+            self.floor_mean += (raw_floor - self.floor_mean) * T::from_f64(b);
         }
         if !accel_saturated {
             let up = self.tilt.update(
@@ -608,6 +637,14 @@ impl<T: Real> Estimator<T> {
                 }
             }
         }
+        // 6c. in-motion alignment: the specific force carried by the corrected gyro
+        // (alignment.rs); a rest holds no horizontal acceleration and anchors the tilt
+        if self.rest.at_rest() {
+            self.align.clear();
+        } else if !gap && !gyro_saturated && !accel_saturated {
+            let w_hat = w_step - self.gyro_bias.bias();
+            self.align.imu_step(&w_hat, dt, &acc);
+        }
         // 7. filter 3 predict with ω̂' = ω_G,k−1 − b̂_k and φ_{k−1}, θ_{k−1} (eq. 46)
         if !gap {
             let w_hat = w_step - self.gyro_bias.bias();
@@ -636,6 +673,59 @@ impl<T: Real> Estimator<T> {
         self.set_heading_flags(&mut flags);
         self.flags = flags;
         flags
+    }
+
+    /// The in-motion alignment's fix (alignment.rs): while the tilt is lost (not anchored
+    /// by a rest) and not aligned since, add the fix's interval and apply a fit that is
+    /// good enough: roll and pitch, and the heading unless it is surer already.
+    fn motion_align(&mut self, t_s: f64, v: &Vec3<T>, flags: &mut Flags) {
+        if !self.params.motion_alignment || !self.tilt_lost || self.aligned {
+            self.align.clear();
+            return;
+        }
+        let c = &self.coeffs;
+        let noise = FitNoise {
+            vel_var: c.gnss_vel_var,
+            // N_a² = (N_a²/Δt) Δt
+            force_var_per_s: c.accel_var * c.dt,
+            bias_var: self.gyro_bias.cov().trace() / T::from_f64(3.0),
+            g: c.g,
+        };
+        // the fix's velocity is that of `gnss_latency_s` before its stamp
+        let Some(fit) = self
+            .align
+            .on_fix(t_s - self.params.gnss_latency_s, v, &noise)
+        else {
+            return;
+        };
+        let d = fit.dcm.0;
+        // the down vector in the sensor frame is the third row of C (sensor → NED)
+        let down = Vec3(d[2]);
+        // A fit of the window that opened at the first fix since the tilt was lost covers
+        // all the GNSS has seen since; the state holds only readings that each include an
+        // unknown acceleration (the first of them its start): it starts again from the
+        // fit. After a window that restarted, the state has had other GNSS measurements
+        // too: it keeps its memory and takes the fit as a gravity measurement (which
+        // opens its covariance if they disagree).
+        if fit.first_window {
+            self.tilt.align(&self.params, &down, fit.tilt_var);
+        } else {
+            let g = self.coeffs.g;
+            self.tilt.update_gravity(
+                &self.params,
+                &self.coeffs,
+                &down.scale(g),
+                g * g * fit.tilt_var,
+            );
+        }
+        self.last_down = self.tilt.down();
+        if !self.heading.state().initialised || fit.heading_var < self.heading.variance() {
+            self.heading
+                .initialise_at(d[1][0].atan2(d[0][0]), fit.heading_var);
+        }
+        self.aligned = true;
+        self.counters.motion_alignments += 1;
+        flags.set(Flags::MOTION_ALIGNED, true);
     }
 
     fn set_heading_flags(&self, flags: &mut Flags) {
@@ -680,7 +770,7 @@ impl<T: Real> Estimator<T> {
             GnssOutcome::Rejected(GnssReject::OutOfOrder)
         } else {
             // heading aiding: gates, acceleration matching, offset, latency (heading_aid.rs);
-            // the tilt variance the gains assume (the monitor changes no gain)
+            // the filter's own tilt variance (that of the per-sample gains)
             let (_, (sr, sp)) = self
                 .tilt
                 .roll_pitch_with_filter_sigma(self.coeffs.accel_bias_tilt_var);
@@ -746,6 +836,7 @@ impl<T: Real> Estimator<T> {
         }
         let mut flags = self.flags;
         if self.initialised && in_order && valid {
+            self.motion_align(t_s, &v, &mut flags);
             // filter 2's GNSS mean windows (gyro_bias.rs)
             let ctx = FixContext {
                 down: self.tilt.down(),
@@ -940,6 +1031,8 @@ impl<T: Real> Estimator<T> {
             tilt_lost: self.tilt_lost,
             rest_anchored: self.rest_anchored,
             heading_aid: *self.aid.state(),
+            alignment: *self.align.state(),
+            aligned: self.aligned,
         }
     }
 
@@ -967,6 +1060,8 @@ impl<T: Real> Estimator<T> {
         self.tilt_lost = s.tilt_lost;
         self.rest_anchored = s.rest_anchored;
         self.aid.set_state(s.heading_aid);
+        self.align.set_state(s.alignment);
+        self.aligned = s.aligned;
     }
 }
 

@@ -158,6 +158,9 @@ pub struct GyroBiasState<T> {
     pub updates: u32,
     /// The GNSS mean window (extension).
     pub mean: MeanWindow<T>,
+    /// GNSS mean windows that ended (their halves grow from a quarter of
+    /// `bias_gnss_window_s` to all of it over the first ones).
+    pub mean_windows: u32,
 }
 
 /// What the bias filter did on one sample.
@@ -198,6 +201,7 @@ impl<T: Real> GyroBiasFilter<T> {
                 innovation_m_s2: Vec3::zero(),
                 updates: 0,
                 mean: MeanWindow::closed(),
+                mean_windows: 0,
             },
         }
     }
@@ -298,10 +302,14 @@ impl<T: Real> GyroBiasFilter<T> {
             event: BiasEvent::default(),
             gravity: None,
         };
-        let half = p.bias_gnss_window_s;
-        if half <= 0.0 {
+        if p.bias_gnss_window_s <= 0.0 {
             return out;
         }
+        // The first windows are short: while the bias is unlearnt the tilt drifts by
+        // `σ_b T` over a half, and a short window, though noisier (its own `R` says by how
+        // much), learns most of it at once; the halves then double to their full length,
+        // whose mean averages out more motion.
+        let half = p.bias_gnss_window_s / f64::from(1u32 << (2 - self.state.mean_windows.min(2)));
         let fix = (t_s, *v);
         match self.state.mean.phase {
             1 if t_s - self.state.mean.fix0.0 >= half => {
@@ -328,6 +336,7 @@ impl<T: Real> GyroBiasFilter<T> {
                     m.n_a + m.n_b,
                 );
                 self.open_mean(fix);
+                self.state.mean_windows = self.state.mean_windows.saturating_add(1);
                 out.event.started = true;
             }
             0 => {

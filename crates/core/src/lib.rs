@@ -55,6 +55,7 @@
 #[cfg(test)]
 extern crate std;
 
+pub mod alignment;
 pub mod detector;
 pub mod diagnostics;
 pub mod estimator;

@@ -250,10 +250,23 @@ pub struct Params {
     /// vehicle accelerations stay correlated over many samples, which the per-sample
     /// filter counts as independent readings, so its covariance is too small by about the
     /// number of samples they stay correlated for; a state off by more than its
-    /// covariance shows the same way. Only the reported roll/pitch σ (and the tilt
-    /// variance the heading aiding is given) change: the gains do not, so no accuracy
-    /// is traded. Default true (Paper: false).
+    /// covariance shows the same way. The reported roll/pitch σ are scaled, and the
+    /// GNSS-referenced tilt measurements (mean windows, level residuals, alignments),
+    /// independent of those readings, are weighed against the scaled covariance; the
+    /// per-sample gains and the tilt variance the heading aiding is given do not change.
+    /// Default true (Paper: false).
     pub tilt_sigma_monitor: bool,
+    /// In-motion alignment (extension, `alignment.rs`): while the tilt is not anchored by
+    /// a rest (the start, after a gap or saturation) and the heading is not valid, the
+    /// GNSS velocity change less gravity over each ~1 s fix interval and the specific
+    /// force integrated over it (carried by the gyro to the present) are one vector in
+    /// two frames; the attitude that fits a few seconds of such pairs (Wahba's problem,
+    /// Davenport's q-method) sets roll, pitch and heading at once, when its heading σ is
+    /// within 5° and its residuals pass a χ² test. A unit that starts in waves or in a
+    /// moving vehicle then starts from the attitude instead of from one reading that
+    /// holds the external acceleration. Inert without GNSS or without horizontal
+    /// acceleration. Default true (Paper: false).
+    pub motion_alignment: bool,
     /// The GNSS acceleration that the reading surely holds is a floor of the adaptive
     /// noise `S_t` (extension): all of the last velocity difference where it is not
     /// removed (no heading yet, or `gnss_accel_compensation` off); with the turn term, what
@@ -586,6 +599,7 @@ impl Params {
             tilt_gnss_window: true,
             tilt_accel_match: true,
             tilt_sigma_monitor: true,
+            motion_alignment: true,
             adaptive_noise_gnss_floor: true,
             tilt_accel_inflation_m2_s4: 0.0,
             detector_window_s: 0.25,
@@ -682,6 +696,7 @@ impl Params {
             tilt_gnss_window: false,
             tilt_accel_match: false,
             tilt_sigma_monitor: false,
+            motion_alignment: false,
             adaptive_noise_gnss_floor: false,
             heading_rest_gate: false,
             heading_init_fixes: 1,

@@ -404,6 +404,22 @@ impl<T: Real> TiltFilter<T> {
         self.state.down = y.normalized();
     }
 
+    /// Start again from the down vector `down` (unit) of an in-motion alignment with the
+    /// variance `var` per component (rad²). The adaptive noise and the readings'
+    /// low-passes stay (they describe the motion, not the state); the external
+    /// acceleration `a⁺` and the consistency monitor, formed against the old state, are
+    /// forgotten.
+    pub fn align(&mut self, p: &Params, down: &Vec3<T>, var: T) {
+        let s = &mut self.state;
+        s.down = down.normalized();
+        s.cov = initial_covariance(p, var.max(T::from_f64(COV_FLOOR)));
+        s.accel_ext_m_s2 = Vec3::zero();
+        s.monitor_mean_m_s2 = Vec3::zero();
+        s.monitor_var = T::ZERO;
+        s.monitor_ratio = T::ONE;
+        s.monitor_steps = 0;
+    }
+
     /// Re-open the covariance by `var` (capped at [`LOST_VAR`]: any direction) without
     /// moving the state, when the attitude may be lost (a gap, a saturated gyro). The
     /// low-pass restarts and the external-acceleration estimate `a⁺` is forgotten: both
@@ -843,10 +859,16 @@ impl<T: Real> TiltFilter<T> {
         let x = self.state.down;
         let e = *y - x.scale(g);
         let ep = e - x.scale(x.dot(&e));
+        // weighed against the monitored covariance `m P1` (`m` the monitor's ratio, 1
+        // when it is off): the per-sample updates' correlated errors leave the state `m`
+        // times less certain than `P1`, an independent measurement is not. `m P1` against
+        // `r1` is `P1` against `r1 / m`: the gain and the posterior follow from that.
+        let m = self.state.monitor_ratio.max(T::ONE);
+        let r1 = r1 / m;
         let predicted = g * g * self.state.cov.trace_across(&x) + T::TWO * r1;
         let seen = ep.norm_sq();
         // per axis the predicted variance is `predicted / 2`: the χ²₂ statistic is `2 seen / predicted`
-        let gate = T::from_f64(GRAVITY_GATE) * predicted;
+        let gate = T::from_f64(GRAVITY_GATE) * predicted * m;
         if !open && !(T::TWO * seen <= gate) {
             return false;
         }
@@ -854,7 +876,7 @@ impl<T: Real> TiltFilter<T> {
             // at most to a direction about which nothing is known, as `reopen` (a reading
             // of 1e14 m/s² in f32 opened it to ∞; found by fuzzing)
             let room = (T::from_f64(LOST_VAR) - self.state.cov.trace() * T::HALF).max(T::ZERO);
-            let by = ((seen - predicted) / (T::TWO * g * g)).min(room);
+            let by = ((seen / m - predicted) / (T::TWO * g * g)).min(room);
             self.state.cov = match self.state.cov.add_across(&x, by) {
                 #[cfg(feature = "full-covariance")]
                 TiltCovariance::Full(m) => TiltCovariance::Full(cap(p, m)),

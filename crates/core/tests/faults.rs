@@ -188,8 +188,9 @@ fn roll_pitch_sigmas_are_honest() {
 /// moving, GNSS at 5 Hz),
 /// WHEN the cascade measures the vibration low-pass (`accel_vibration_lowpass_s` = 0.1 s)
 /// instead of the raw reading while GNSS-aided,
-/// THEN the inclination RMSE drops below 0.1° (raw reading: 0.30°; the vibration
-/// raised the adaptive noise and the turn and speed-change errors stayed in).
+/// THEN the inclination RMSE drops below 0.1° and below half of the raw reading's (measured
+/// 0.048° against 0.17°; the vibration raised the adaptive noise and the turn and
+/// speed-change errors stayed in).
 #[test]
 fn vibration_lowpass_removes_road_vibration() {
     let run = simulate(&SimConfig::new(
@@ -210,7 +211,7 @@ fn vibration_lowpass_removes_road_vibration() {
         }),
     );
     println!("road inclination RMSE: vibration low-pass {with:.3} deg, raw {raw:.3} deg");
-    assert!(with < 0.1 && raw > 0.2, "{with} {raw}");
+    assert!(with < 0.1 && raw > 2.0 * with, "{with} {raw}");
 }
 
 /// GIVEN 30 min of wave motion with an unlearnt 0.3–0.5 °/s turn-on bias and GNSS
@@ -231,10 +232,14 @@ fn gnss_acceleration_bounds_the_adaptive_noise_on_waves() {
         let s = run_series(&run, p);
         (s.err_deg.iter().map(|e| e * e).sum::<f64>() / s.err_deg.len() as f64).sqrt()
     };
-    // (with the bias learnt by the GNSS mean windows the cap matters little: 1.45° against
-    // 1.48°; it is what keeps a state whose bias is not yet learnt from starving itself)
+    // (with the bias learnt by the GNSS mean windows, or the tilt held by the level
+    // residuals and the in-motion alignment, the cap matters less: 1.22° against 1.37° with
+    // every default; it is what keeps a state whose bias is not yet learnt and that nothing
+    // else references from starving itself)
     let base = Params {
         bias_gnss_window_s: 0.0,
+        tilt_accel_match: false,
+        motion_alignment: false,
         ..common::params_for(&run, Mode::Recommended)
     };
     let (capped, free) = (
@@ -432,17 +437,22 @@ fn level_residual_sharpens_the_tilt_on_waves() {
 
 /// GIVEN the ship's waves, whose accelerations stay correlated over seconds (the per-sample
 /// tilt filter counts each reading as independent),
-/// WHEN the consistency monitor scales the reported tilt covariance
-/// (`tilt_sigma_monitor`),
-/// THEN the tilt itself is bit-identical with and without it (it changes no gain), and the
-/// inclination error after the first 5 minutes is within 3 times its reported variance on
-/// every seed (`err² / (σ_r² + σ_p²)` in the mean, with the simulated sensor's own
-/// accelerometer-bias σ; measured 2.4/2.1/2.5, against 26/17/31 without the monitor).
+/// WHEN the consistency monitor scales the tilt covariance the filter reports and the one
+/// the GNSS-referenced measurements (mean windows, level residuals, alignments) are weighed
+/// against (`tilt_sigma_monitor`),
+/// THEN the inclination error after the first 5 minutes is within 3 times its reported
+/// variance on every seed (`err² / (σ_r² + σ_p²)` in the mean, with the simulated sensor's
+/// own accelerometer-bias σ), far closer than without the monitor, and the inclination RMSE
+/// is lower with it (those measurements get their weight). Measured: 1.7/0.9/1.0 against
+/// 34/14/15, RMSE 0.64/0.73/0.46° against 0.97/0.82/0.67°.
 #[test]
 fn tilt_sigma_monitor_sees_the_waves() {
     for seed in 1..=3 {
         let (run, base) = ship(seed);
         let ratio = |s: &Series| mean_after_5_min(s, |e, sg| (e / sg).powi(2));
+        let rms = |s: &Series| {
+            (s.err_deg.iter().map(|e| e * e).sum::<f64>() / s.err_deg.len() as f64).sqrt()
+        };
         let with = run_series(&run, base);
         let without = run_series(
             &run,
@@ -451,13 +461,14 @@ fn tilt_sigma_monitor_sees_the_waves() {
                 ..base
             },
         );
-        assert_eq!(
-            with.err_deg, without.err_deg,
-            "seed {seed}: the monitor moved the tilt"
-        );
         let (w, wo) = (ratio(&with), ratio(&without));
-        println!("ship seed {seed}: err²/σ² after 5 min {w:.2} ({wo:.2} without the monitor)");
-        assert!(w < 3.0 && w < wo, "seed {seed}: {w} {wo}");
+        let (rw, rwo) = (rms(&with), rms(&without));
+        println!(
+            "ship seed {seed}: err²/σ² after 5 min {w:.2} ({wo:.2} without the monitor), \
+             inclination RMSE {rw:.3} ({rwo:.3}) deg"
+        );
+        assert!(w < 3.0 && w < 0.5 * wo, "seed {seed}: {w} {wo}");
+        assert!(rw < rwo, "seed {seed}: {rw} {rwo}");
     }
 }
 
@@ -477,4 +488,62 @@ fn straight_acceleration_without_gnss_is_not_a_rest() {
     let rms = (s.err_deg.iter().map(|e| e * e).sum::<f64>() / s.err_deg.len() as f64).sqrt();
     println!("S2 without GNSS: inclination RMSE {rms:.3} deg");
     assert!(rms < 0.4, "{rms}");
+}
+
+/// GIVEN the ship's waves from the first sample on (its first reading tilted by the wave
+/// acceleration: up to 14° off on seed 2), GNSS velocity at 5 Hz and no course,
+/// WHEN the in-motion alignment fits the attitude to the GNSS velocity changes less
+/// gravity and the gyro-carried specific force of the first seconds (`motion_alignment`),
+/// THEN it sets the attitude once, within the first 3 s (flag and counter), and the
+/// inclination RMSE over the first minute falls on every seed, and over the whole run too
+/// (measured: aligned at 2.2/1.6/1.6 s; first minute 3.2/3.8/2.1° against 3.6/4.4/2.4°
+/// without it, whole run 0.64/0.71/0.46° against 0.70/0.83/0.51°).
+#[test]
+fn motion_alignment_starts_a_rolling_ship_from_its_attitude() {
+    for seed in 1..=3 {
+        let (run, base) = ship(seed);
+        let rms_to = |s: &Series, end_s: f64| {
+            let v: Vec<f64> = s
+                .t_s
+                .iter()
+                .zip(&s.err_deg)
+                .filter(|(t, _)| **t < end_s)
+                .map(|(_, e)| e * e)
+                .collect();
+            (v.iter().sum::<f64>() / v.len() as f64).sqrt()
+        };
+        let with = run_series(&run, base);
+        let without = run_series(
+            &run,
+            Params {
+                motion_alignment: false,
+                ..base
+            },
+        );
+        // when and how often it aligned
+        let mut est = Estimator::<f64>::new(base, run.dt_s).unwrap_or_else(|e| panic!("{e}"));
+        let mut gnss = run.gnss.iter().peekable();
+        let mut first = None;
+        for imu in &run.imu {
+            est.update_imu(imu.t_s, imu.gyr_rad_s, imu.acc_m_s2);
+            while let Some(g) = gnss.next_if(|g| g.t_s <= imu.t_s) {
+                est.update_gnss(g.t_s, g.vel_ned_m_s);
+                if first.is_none() && est.flags().contains(Flags::MOTION_ALIGNED) {
+                    first = Some(g.t_s);
+                }
+            }
+        }
+        let (minute, minute_without) = (rms_to(&with, 60.0), rms_to(&without, 60.0));
+        let (all, all_without) = (
+            rms_to(&with, f64::INFINITY),
+            rms_to(&without, f64::INFINITY),
+        );
+        println!(
+            "ship seed {seed}: aligned at {first:?} s; inclination RMSE first minute \
+             {minute:.2} ({minute_without:.2} without) deg, whole run {all:.3} ({all_without:.3})"
+        );
+        assert_eq!(est.counters().motion_alignments, 1, "seed {seed}");
+        assert!(first.is_some_and(|t| t <= 3.0), "seed {seed}: {first:?}");
+        assert!(minute < minute_without && all < all_without, "seed {seed}");
+    }
 }

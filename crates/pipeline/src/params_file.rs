@@ -136,6 +136,7 @@ fn entries() -> Vec<Entry> {
         bool_entry!(tilt_gnss_window, "each half of a GNSS mean window also measures gravity for the tilt filter"),
         bool_entry!(tilt_accel_match, "the acceleration matching also measures the level error for the tilt filter (GNSS velocity change against the levelled specific force, same interval)"),
         bool_entry!(tilt_sigma_monitor, "scale the reported tilt covariance by the consistency monitor of the tilt innovations (correlated accelerations, a state off by more than P)"),
+        bool_entry!(motion_alignment, "in-motion alignment: roll, pitch and heading fitted to a few seconds of GNSS velocity changes and the gyro-carried specific force while the tilt is not anchored and the heading not valid (Wahba's problem)"),
         bool_entry!(adaptive_noise_gnss_floor, "the GNSS acceleration the reading surely holds (not compensated, beyond the velocity noise) is a floor of S_t"),
         f64_entry!(accel_lowpass_s, "time constant of the gyro-carried low-pass on the tilt measurement [s]; 0 = off"),
         enum_entry!(accel_lowpass_filter, "shape of that low-pass", AccelLowpass { "first_order" => FirstOrder, "butterworth" => Butterworth }),
