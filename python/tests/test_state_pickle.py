@@ -58,8 +58,10 @@ def test_pickle_round_trip_goes_on_bit_for_bit(rec, precision):
         assert isinstance(back, ca.EstimatorState) and back.precision == precision
         assert back.to_bytes() == raw, protocol
     blob = pickle.dumps(s)
-    # compact: the 128-sample heading-aid ring is most of it
-    assert len(blob) < (7000 if precision == "f64" else 4500), len(blob)
+    # compact: the state's own bytes (the 128-sample heading-aid ring is most of them)
+    # and little more
+    assert len(raw) < (7500 if precision == "f64" else 5000), len(raw)
+    assert len(blob) < len(raw) + 256, (len(blob), len(raw))
     print(f"{precision}: to_bytes {len(raw)} B, pickle {len(blob)} B")
 
     restored = ca.Estimator(dt=rec["dt"], precision=precision)

@@ -225,7 +225,10 @@ pub struct Params {
     /// heading is known (else it is noise of its magnitude). Waves, a vehicle's speed
     /// changes and turns average out of a mean over many seconds, so the bias is learnt
     /// under motion that never lets a quiet window open; the error per window falls as
-    /// `|Δv| / (g T²)`. Inert without GNSS. 0 = off. Default 15 (Paper: 0).
+    /// `|Δv| / (g T²)`. The first window's halves are a quarter of this long and the
+    /// second's half, so that a large turn-on bias is learnt within seconds (each window's
+    /// own noise says how much it is worth). Inert without GNSS. 0 = off. Default 15
+    /// (Paper: 0).
     pub bias_gnss_window_s: f64,
     /// Each half of a GNSS mean window also measures gravity for the tilt filter: its
     /// mean reading carried to the present, plus the GNSS mean acceleration's vertical
