@@ -113,6 +113,10 @@ impl<T: Real> UnturnedAccel<T> {
     }
 }
 
+/// χ²₁ 99.9 % gate of the heading against an in-motion alignment's: beyond it the
+/// heading (a course taken for it, say) is lost and the fit's replaces it.
+const ALIGN_HEADING_GATE: f64 = 10.83;
+
 /// Everything the estimator remembers, as plain data (save/restore with
 /// [`Estimator::state`] and [`Estimator::set_state`]).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -677,7 +681,7 @@ impl<T: Real> Estimator<T> {
 
     /// The in-motion alignment's fix (alignment.rs): while the tilt is lost (not anchored
     /// by a rest) and not aligned since, add the fix's interval and apply a fit that is
-    /// good enough: roll and pitch, and the heading unless it is surer already.
+    /// good enough: roll and pitch, and the heading unless it is surer already and agrees.
     fn motion_align(&mut self, t_s: f64, v: &Vec3<T>, flags: &mut Flags) {
         if !self.params.motion_alignment || !self.tilt_lost || self.aligned {
             self.align.clear();
@@ -719,9 +723,14 @@ impl<T: Real> Estimator<T> {
             );
         }
         self.last_down = self.tilt.down();
-        if !self.heading.state().initialised || fit.heading_var < self.heading.variance() {
-            self.heading
-                .initialise_at(d[1][0].atan2(d[0][0]), fit.heading_var);
+        let yaw = d[1][0].atan2(d[0][0]);
+        let hv = self.heading.variance();
+        let miss = wrap_pi(yaw - self.heading.yaw());
+        if !self.heading.state().initialised
+            || fit.heading_var < hv
+            || miss * miss > T::from_f64(ALIGN_HEADING_GATE) * (fit.heading_var + hv)
+        {
+            self.heading.initialise_at(yaw, fit.heading_var);
         }
         self.aligned = true;
         self.counters.motion_alignments += 1;
