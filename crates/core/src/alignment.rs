@@ -139,9 +139,13 @@ impl<T: Real> MotionAlignment<T> {
         self.state = s;
     }
 
-    /// Close the window (a gap, saturation, a rest, an aligned or anchored tilt).
+    /// Close the window (a gap, saturation, a rest, an aligned or anchored tilt). Called
+    /// on every sample of a rest and every fix once aligned: it writes the state only when
+    /// there is something to close.
     pub fn clear(&mut self) {
-        self.state = AlignmentState::closed();
+        if self.state.active || self.state.windows != 0 {
+            self.state = AlignmentState::closed();
+        }
     }
 
     /// One IMU step: the bias-corrected rate `w` (rad/s) over `dt` (s) carries the sums
