@@ -21,14 +21,19 @@
 //! has anchored it, when its heading σ is within [`ALIGN_MAX_HEADING_SIGMA_RAD`] and its
 //! residuals pass a χ² test (a spurious GNSS velocity or a wrong gyro fails it and
 //! restarts the window). Its heading replaces the heading filter's only when surer.
+//! Gravity fixes the tilt long before the heading: over the first window's first
+//! [`ALIGN_MIN_SPAN_S`], each fit whose tilt σ is within the same bound is returned as
+//! tilt-only (the window goes on), for the tilt filter to take as a gravity measurement:
+//! a first reading 14° off in the waves is corrected within a second instead of two.
 
 use crate::math::{rotation_exp, Mat3, Vec3};
 use crate::real::Real;
 
 /// Largest heading σ of a fit that is applied, rad (5°).
 pub const ALIGN_MAX_HEADING_SIGMA_RAD: f64 = 5.0 * core::f64::consts::PI / 180.0;
-/// Shortest span of a fit, s: fewer intervals than that are too easily consistent with
-/// a wrong attitude (a spurious fix at the start).
+/// Shortest span of a fit of the whole attitude, s: fewer intervals than that are too
+/// easily consistent with a wrong heading (a spurious fix at the start); a shorter span
+/// gives only the tilt.
 const ALIGN_MIN_SPAN_S: f64 = 1.5;
 /// Longest span of a window, s: the gyro's unlearnt bias turns the carried force by
 /// `σ_b T`; a window that has not converged by then starts again.
@@ -99,6 +104,9 @@ pub struct Alignment<T> {
     /// The fit's window is the first since the alignment was cleared (the tilt was lost):
     /// it covers every fix since.
     pub first_window: bool,
+    /// An early fit of the first window (shorter than [`ALIGN_MIN_SPAN_S`]): only its
+    /// tilt is used (as a gravity measurement), and the window goes on.
+    pub tilt_only: bool,
 }
 
 /// The noise of one pair and the state the fit needs.
@@ -187,10 +195,10 @@ impl<T: Real> MotionAlignment<T> {
         s.sum_norm += (bb * aa).sqrt();
         s.alpha_sq += aa;
         s.pairs += 1;
-        if span_s < ALIGN_MIN_SPAN_S || s.pairs < 3 {
+        if s.pairs < 3 {
             return None;
         }
-        let fit = self.fit(n, T::from_f64(span_s));
+        let fit = self.fit(n, T::from_f64(span_s), span_s < ALIGN_MIN_SPAN_S);
         if fit.is_none() && !self.state.active {
             // inconsistent: start again from this fix
             self.open(t_s, v);
@@ -211,8 +219,10 @@ impl<T: Real> MotionAlignment<T> {
 
     /// Solve the window; `Some` when the fit is applied (the window closes), `None` when
     /// it is not yet good enough (the window stays open) or inconsistent (it closes).
+    /// Over an `early` span (shorter than [`ALIGN_MIN_SPAN_S`]) only the first window
+    /// gives a fit, of the tilt alone, and the window stays open either way.
     #[inline(never)] // less flash (firmware/README.md)
-    fn fit(&mut self, n: &FitNoise<T>, span: T) -> Option<Alignment<T>> {
+    fn fit(&mut self, n: &FitNoise<T>, span: T, early: bool) -> Option<Alignment<T>> {
         let s = &self.state;
         let pairs = T::from_f64(f64::from(s.pairs));
         // The noise of one pair per axis (taken as independent; the pairs share the first
@@ -232,8 +242,9 @@ impl<T: Real> MotionAlignment<T> {
         let info = (Mat3::diag(m.trace()) - m).scale(T::ONE / var);
         let cov = info.inverse_spd()?;
         let heading_var = cov.0[2][2] + bias_turn_var;
-        let max_heading = T::from_f64(ALIGN_MAX_HEADING_SIGMA_RAD);
-        if !(heading_var <= max_heading * max_heading) {
+        let max_var = T::from_f64(ALIGN_MAX_HEADING_SIGMA_RAD * ALIGN_MAX_HEADING_SIGMA_RAD);
+        let first_window = s.windows == 1;
+        if early && !first_window || !early && !(heading_var <= max_var) {
             return None;
         }
         // the larger eigenvalue of the level block (whatever the heading)
@@ -241,6 +252,9 @@ impl<T: Real> MotionAlignment<T> {
         let half_diff = (a - d) * T::HALF;
         let level = (a + d) * T::HALF + (half_diff * half_diff + bb * bb).sqrt();
         let tilt_var = level + bias_turn_var;
+        if early && !(tilt_var <= max_var) {
+            return None;
+        }
         let q = davenport(&s.b, s.sum_norm)?;
         let c = attitude_from_quat(&q);
         // Σ |β − C α|² = Σ |β|² + |α|² − 2 tr(Cᵀ B)
@@ -249,19 +263,22 @@ impl<T: Real> MotionAlignment<T> {
         let dof = T::from_f64(3.0) * pairs - T::from_f64(3.0);
         // a χ² far above its degrees of freedom (a 4σ bound of its spread)
         if !(chi2 <= dof + T::from_f64(4.0) * (T::TWO * dof).sqrt()) {
-            self.state.active = false;
+            // (an early span is too short to condemn the window)
+            self.state.active = early;
             return None;
         }
         if !(tilt_var.is_finite() && c.is_finite()) {
             return None;
         }
-        let first_window = s.windows == 1;
-        self.state = AlignmentState::closed();
+        if !early {
+            self.state = AlignmentState::closed();
+        }
         Some(Alignment {
             dcm: c,
             tilt_var,
             heading_var,
             first_window,
+            tilt_only: early,
         })
     }
 }
@@ -394,7 +411,8 @@ mod tests {
     }
 
     // GIVEN a unit at a fixed attitude under a horizontal acceleration that turns,
-    // WHEN the pairs of 3 s of 5 Hz fixes are fitted, THEN the attitude is recovered
+    // WHEN the pairs of 3 s of 5 Hz fixes are fitted, THEN the tilt is recovered from the
+    // first 1.5 s (before the heading can be), and the whole attitude within 3 s
     #[test]
     fn fit_recovers_the_attitude_of_a_turning_acceleration() {
         for (r, p, y) in [
@@ -408,6 +426,7 @@ mod tests {
             let g = 9.80665;
             let mut v = Vec3([1.0, 0.0, 0.0]);
             let mut out = None;
+            let mut early = None;
             a.on_fix(0.0, &v, &noise());
             for k in 1..=600 {
                 let t = k as f64 * dt;
@@ -417,13 +436,36 @@ mod tests {
                 let f = c.transpose().mul_vec(&(acc_ned - Vec3::e3().scale(g)));
                 a.imu_step(&Vec3::zero(), dt, &f);
                 if k % 20 == 0 {
-                    if let Some(fit) = a.on_fix(t, &v, &noise()) {
-                        out = Some((t, fit));
-                        break;
+                    match a.on_fix(t, &v, &noise()) {
+                        Some(fit) if fit.tilt_only => {
+                            assert!(t < ALIGN_MIN_SPAN_S, "{t}");
+                            // each early fit of the window supersedes the last
+                            early = Some(fit);
+                        }
+                        Some(fit) => {
+                            out = Some((t, fit));
+                            break;
+                        }
+                        None => {}
                     }
                 }
             }
+            let tilt = early.expect("an early fit of the tilt");
+            let tilt_err = Vec3(tilt.dcm.0[2])
+                .dot(&Vec3(c.0[2]))
+                .clamp(-1.0, 1.0)
+                .acos();
+            assert!(
+                tilt_err < 3.0 * tilt.tilt_var.sqrt(),
+                "({r}, {p}, {y}): {tilt_err} rad"
+            );
+            assert!(
+                tilt.tilt_var.sqrt() < 2f64.to_radians(),
+                "{}",
+                tilt.tilt_var
+            );
             let (t, fit) = out.expect("a fit");
+            assert!(!fit.tilt_only);
             assert!((1.5..=3.0).contains(&t), "{t}");
             let d = fit.dcm.transpose().mul_mat(&c);
             let angle = ((d.trace() - 1.0) / 2.0)

@@ -705,6 +705,18 @@ impl<T: Real> Estimator<T> {
         let d = fit.dcm.0;
         // the down vector in the sensor frame is the third row of C (sensor → NED)
         let down = Vec3(d[2]);
+        if fit.tilt_only {
+            // gravity has fixed the tilt before the velocity changes fix the heading
+            let g = self.coeffs.g;
+            self.tilt.update_gravity(
+                &self.params,
+                &self.coeffs,
+                &down.scale(g),
+                g * g * fit.tilt_var,
+            );
+            self.last_down = self.tilt.down();
+            return;
+        }
         // A fit of the window that opened at the first fix since the tilt was lost covers
         // all the GNSS has seen since; the state holds only readings that each include an
         // unknown acceleration (the first of them its start): it starts again from the
@@ -735,6 +747,22 @@ impl<T: Real> Estimator<T> {
         self.aligned = true;
         self.counters.motion_alignments += 1;
         flags.set(Flags::MOTION_ALIGNED, true);
+    }
+
+    /// The heading and its variance for filter 2's GNSS mean windows, when valid. On the
+    /// ground the course is taken for the heading itself, so a course-born heading may
+    /// be off by what the courses scatter beyond their noise (sway, sideslip: the course
+    /// noise's measured excess), which its variance is given; on a vessel or an aircraft
+    /// the course only measures the heading less its estimated offset.
+    fn mean_window_heading(&self) -> Option<(T, T)> {
+        let excess = match self.params.platform {
+            Platform::Ground => self.aid.state().course_excess_var.max(T::ZERO),
+            Platform::Marine | Platform::Air => T::ZERO,
+        };
+        let var = self.heading.variance() + excess;
+        let valid = HEADING_VALID_MAX_SIGMA_RAD * HEADING_VALID_MAX_SIGMA_RAD;
+        (self.heading.state().initialised && var.to_f64() < valid)
+            .then(|| (self.heading.yaw(), var))
     }
 
     fn set_heading_flags(&self, flags: &mut Flags) {
@@ -850,6 +878,7 @@ impl<T: Real> Estimator<T> {
             let ctx = FixContext {
                 down: self.tilt.down(),
                 vel_var: self.coeffs.gnss_vel_var,
+                heading: self.mean_window_heading(),
             };
             let bias_before = self.gyro_bias.bias();
             let out = self

@@ -140,6 +140,22 @@ pub struct FixContext<T> {
     pub down: Vec3<T>,
     /// GNSS velocity noise variance per axis, (m/s)².
     pub vel_var: T,
+    /// The heading (rad) and its variance (rad²) when it is known well enough to carry
+    /// the GNSS accelerations' horizontal part into the sensor frame; `None` otherwise.
+    pub heading: Option<(T, T)>,
+}
+
+/// What is known of the NED acceleration `a` (m/s²) in the sensor frame of the down vector
+/// `down`, and the variance per horizontal axis of the rest: with the `heading` (rad, and
+/// its variance, rad²), the whole of it, its horizontal part off by the heading error
+/// (`|a_h|² σ_ψ²`); without, the vertical part alone, the horizontal part noise of its
+/// magnitude, half on each horizontal axis.
+fn kinematic<T: Real>(down: &Vec3<T>, heading: Option<(T, T)>, a: &Vec3<T>) -> (Vec3<T>, T) {
+    let h2 = a.0[0] * a.0[0] + a.0[1] * a.0[1];
+    match heading {
+        Some((yaw, var)) => (crate::math::nav_to_sensor(down, yaw, a), h2 * var),
+        None => (down.scale(a.0[2]), h2 * T::HALF),
+    }
 }
 
 /// Plain-data state of the gyro-bias filter.
@@ -357,9 +373,10 @@ impl<T: Real> GyroBiasFilter<T> {
     }
 
     /// Gravity in the current frame from one half: its mean reading (carried here, less
-    /// the drift of the bias estimated since `b0`) plus the GNSS mean acceleration's
-    /// vertical part, `g x = ȳ + Cᵀ ā`; the horizontal part of `ā` and the remaining
-    /// bias uncertainty carried over the half are its noise (variance per axis).
+    /// the drift of the bias estimated since `b0`) plus the GNSS mean acceleration,
+    /// `g x = ȳ + Cᵀ ā` (its vertical part alone while the heading is not valid); what
+    /// is not known of `ā` and the remaining bias uncertainty carried over the half are
+    /// its noise (variance per axis).
     fn half_gravity(
         &self,
         c: &Coefficients<T>,
@@ -378,9 +395,8 @@ impl<T: Real> GyroBiasFilter<T> {
         let inv_n = T::ONE / T::from_f64(n as f64);
         let a = (ve - vs).scale(T::ONE / span);
         let h = jac.scale(inv_n);
-        let x = ctx.down;
-        let y = sum.scale(inv_n) + h.mul_vec(&(s.bias_rad_s - m.b0_rad_s)) + x.scale(a.0[2]);
-        let kin = (a.0[0] * a.0[0] + a.0[1] * a.0[1]) * T::HALF;
+        let (known, kin) = kinematic(&ctx.down, ctx.heading, &a);
+        let y = sum.scale(inv_n) + h.mul_vec(&(s.bias_rad_s - m.b0_rad_s)) + known;
         let vel = T::TWO * ctx.vel_var / (span * span);
         let dev = m.dev_sq / T::from_f64(n_dev as f64);
         let bias = h.congruence(&s.cov).trace() * T::HALF;
@@ -391,7 +407,7 @@ impl<T: Real> GyroBiasFilter<T> {
 
     /// The mean window's measurement: `z = ȳ_B − ȳ_A − Cᵀ(ā_A − ā_B) = (H_A − H_B)(b − b0)`
     /// with `ā` the GNSS mean accelerations of the halves (the horizontal part only when
-    /// the heading is known).
+    /// the heading is valid).
     fn update_mean(
         &mut self,
         c: &Coefficients<T>,
@@ -412,12 +428,11 @@ impl<T: Real> GyroBiasFilter<T> {
         // kinematic: ȳ_B − ȳ_A = Cᵀ(ā_A − ā_B) (y = Cᵀ(gⁿ − a))
         let da = (v1 - v0).scale(T::ONE / ta) - (*v2 - v1).scale(T::ONE / tb);
         let x = ctx.down;
-        // the vertical part is removed; the horizontal part's direction is unknown without
-        // the heading (which this must not depend on: the heading's own start needs the
-        // bias), so it is noise of its magnitude, half on each horizontal axis
-        let known = x.scale(da.0[2]);
-        let kin_var_h = (da.0[0] * da.0[0] + da.0[1] * da.0[1]) * T::HALF;
-        let z = m.sum_b.scale(T::ONE / nb) - m.sum_a.scale(T::ONE / na) - known;
+        // the vertical part is removed; the horizontal part too once the heading is valid
+        // (`FixContext::heading`); before, its direction is unknown and it is noise of its
+        // magnitude, half on each horizontal axis (the heading's own start may need the
+        // bias)
+        let dz = m.sum_b.scale(T::ONE / nb) - m.sum_a.scale(T::ONE / na);
         // The bias along the window's mean down vector (in the sensor frame, where the
         // bias is fixed) turns each reading about itself: it acts only at second order,
         // where the model is least exact (the readings' spread, a scale error), so the
@@ -431,9 +446,9 @@ impl<T: Real> GyroBiasFilter<T> {
         } else {
             x.outer(&x)
         };
-        let h = (m.jac_a.scale(T::ONE / na) - m.jac_b.scale(T::ONE / nb))
-            .mul_mat(&(Mat3::identity() - along));
-        // R: GNSS velocity noise of ā_A − ā_B, the horizontal part not removed, the
+        let jac = m.jac_a.scale(T::ONE / na) - m.jac_b.scale(T::ONE / nb);
+        let h = jac.mul_mat(&(Mat3::identity() - along));
+        // R: GNSS velocity noise of ā_A − ā_B, the horizontal part not known, the
         // readings' noise and departure from g averaged over each half, the gyro's
         // angle random walk carrying the sums, and the floor
         let ia = T::ONE / ta;
@@ -448,12 +463,20 @@ impl<T: Real> GyroBiasFilter<T> {
         // along gravity the bias acts only at second order, (g θ²/2 for a carried angle θ:
         // 0.3 m/s² at 15°), while the readings' departure from g shows there: that
         // component is left out (its variance g²)
-        let r = Mat3::diag(vel + avg + c.bias_floor_var)
+        let (known, kin_var_h) = kinematic(&x, ctx.heading, &da);
+        let mut r = Mat3::diag(vel + avg + c.bias_floor_var)
             + horiz.scale(kin_var_h)
             + gyro
             + x.outer(&x).scale(g2);
+        // With the heading, the whole of ā_A − ā_B is removed (what is left is the
+        // heading's error); the bias along the mean down vector, left out of `h`, then
+        // turns the readings' horizontal accelerations against the GNSS's at first order,
+        // and its uncertainty is noise of the measurement.
+        if ctx.heading.is_some() {
+            r = r + jac.mul_mat(&along).congruence(&s.cov);
+        }
         let predicted = h.mul_vec(&(s.bias_rad_s - m.b0_rad_s));
-        self.apply(c, &h, &r, z - predicted)
+        self.apply(c, &h, &r, dz - known - predicted)
     }
 
     /// The Kalman update of filter 2 with observation matrix `h`, noise `r` and innovation
@@ -710,6 +733,7 @@ mod tests {
         let ctx = FixContext {
             down: reading(0.0).normalized(),
             vel_var: 1e-6,
+            heading: None,
         };
         let dt = 0.01;
         let n = 3001;

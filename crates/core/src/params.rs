@@ -227,7 +227,11 @@ pub struct Params {
     /// under motion that never lets a quiet window open; the error per window falls as
     /// `|Δv| / (g T²)`. The first window's halves are a quarter of this long and the
     /// second's half, so that a large turn-on bias is learnt within seconds (each window's
-    /// own noise says how much it is worth). Inert without GNSS. 0 = off. Default 15
+    /// own noise says how much it is worth). Once the heading is valid the horizontal
+    /// part is removed too (what is left is the heading's error, and the vertical bias the
+    /// windows do not estimate is then noise of theirs): on a ground vehicle the heading's
+    /// variance is first raised by what the courses scatter beyond their noise, since a
+    /// course-born heading is off by that. Inert without GNSS. 0 = off. Default 15
     /// (Paper: 0).
     pub bias_gnss_window_s: f64,
     /// Each half of a GNSS mean window also measures gravity for the tilt filter: its
@@ -265,7 +269,10 @@ pub struct Params {
     /// force integrated over it (carried by the gyro to the present) are one vector in
     /// two frames; the attitude that fits a few seconds of such pairs (Wahba's problem,
     /// Davenport's q-method) sets roll, pitch and heading at once, when its heading σ is
-    /// within 5° and its residuals pass a χ² test. A unit that starts in waves or in a
+    /// within 5° and its residuals pass a χ² test. Before that (the first 1.5 s of the
+    /// first window), gravity has already fixed the tilt: each fit whose tilt σ is within
+    /// 5° is a gravity measurement of the tilt filter (which opens its covariance when the
+    /// first reading's acceleration disagrees). A unit that starts in waves or in a
     /// moving vehicle then starts from the attitude instead of from one reading that
     /// holds the external acceleration. Inert without GNSS or without horizontal
     /// acceleration. Default true (Paper: false).
