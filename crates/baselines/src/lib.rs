@@ -177,9 +177,6 @@ pub struct FilterOptions {
     /// The cascade's unestimated accelerometer bias 1σ, m/s² (`accel_bias_sigma_m_s2`),
     /// where the sensor states it; `None` keeps the mode's default.
     pub accel_bias_sigma_m_s2: Option<f64>,
-    /// The cascade's `platform` (Recommended mode), where the data state what the unit
-    /// rides on; `None` keeps the default (`ground`).
-    pub platform: Option<cascade_ahrs::Platform>,
 }
 
 impl Default for FilterOptions {
@@ -195,7 +192,6 @@ impl Default for FilterOptions {
             gnss_vel_sigma_m_s: [0.05, 0.05, 0.10],
             gnss_pos_sigma_m: [1.5, 1.5, 3.0],
             accel_bias_sigma_m_s2: None,
-            platform: None,
         }
     }
 }
@@ -280,10 +276,6 @@ pub fn cascade_params(mode: Mode, opts: &FilterOptions) -> cascade_ahrs::Params 
                 .accel_bias_sigma_m_s2
                 .unwrap_or(base.accel_bias_sigma_m_s2),
             Mode::Paper => base.accel_bias_sigma_m_s2,
-        },
-        platform: match mode {
-            Mode::Recommended => opts.platform.unwrap_or(base.platform),
-            Mode::Paper => base.platform,
         },
         ..base
     }

@@ -749,20 +749,21 @@ impl<T: Real> Estimator<T> {
         flags.set(Flags::MOTION_ALIGNED, true);
     }
 
-    /// The heading and its variance for filter 2's GNSS mean windows, when valid. On the
-    /// ground the course is taken for the heading itself, so a course-born heading may
-    /// be off by what the courses scatter beyond their noise (sway, sideslip: the course
-    /// noise's measured excess), which its variance is given; on a vessel or an aircraft
-    /// the course only measures the heading less its estimated offset.
+    /// The heading and its variance for filter 2's GNSS mean windows, when it says more
+    /// than nothing. A horizontal acceleration of unknown direction is noise of variance
+    /// `|a|²/2` per axis, one turned by a heading of variance `σ²` leaves `|a|² σ²`: the
+    /// heading is given while `σ² < 1/2` rad². On the ground the course is taken for the
+    /// heading itself, so a course-born heading may be off by what the courses scatter
+    /// beyond their noise (sway, sideslip: the course noise's measured excess), which its
+    /// variance is given; on a vessel or an aircraft the course only measures the heading
+    /// less its estimated offset.
     fn mean_window_heading(&self) -> Option<(T, T)> {
         let excess = match self.params.platform {
             Platform::Ground => self.aid.state().course_excess_var.max(T::ZERO),
             Platform::Marine | Platform::Air => T::ZERO,
         };
         let var = self.heading.variance() + excess;
-        let valid = HEADING_VALID_MAX_SIGMA_RAD * HEADING_VALID_MAX_SIGMA_RAD;
-        (self.heading.state().initialised && var.to_f64() < valid)
-            .then(|| (self.heading.yaw(), var))
+        (self.heading.state().initialised && var < T::HALF).then(|| (self.heading.yaw(), var))
     }
 
     fn set_heading_flags(&self, flags: &mut Flags) {

@@ -295,7 +295,6 @@ pub fn sim_filter_options(run: &SimRun) -> FilterOptions {
         )),
         gnss_vel_sigma_m_s: run.config.gnss_vel_std_m_s,
         gnss_pos_sigma_m: run.config.gnss_pos_std_m,
-        platform: Some(crate::simrun::platform_of(run.config.scenario)),
     }
 }
 

@@ -3,9 +3,9 @@
 use crate::error::{bail, Result};
 use crate::replay::{self, EstOut, GnssIn, ImuIn};
 use anyhow::Context;
-use cascade_ahrs::{Flags, Mode, Params, Platform};
+use cascade_ahrs::{Flags, Mode, Params};
 use cascade_ahrs_eval::{paper_metrics, EstSample, PaperMetrics, TruthRef};
-use cascade_ahrs_sim::{Scenario, SimRun};
+use cascade_ahrs_sim::SimRun;
 
 /// IMU samples of a simulated run, in the replay's form.
 pub fn imu_of(run: &SimRun) -> impl Iterator<Item = ImuIn> + '_ {
@@ -77,8 +77,7 @@ pub fn run_and_score(run: &SimRun, params: Params) -> Result<Scored> {
 /// Parameters of a mode, adapted to a simulated run's sensor and gravity.
 ///
 /// The simulator states its noise densities and gravity; a user configures the
-/// same from a datasheet, and declares a vessel (`ship`: `platform = "marine"`, whose
-/// course is not its heading). The detector threshold of the vehicle scenario is set
+/// same from a datasheet. The detector threshold of the vehicle scenario is set
 /// from its first stationary 10 s, as SCENARIO.md §8 and ALGORITHM.md §10 say.
 pub fn params_for(run: &SimRun, mode: Mode) -> Params {
     let sensor = run.config.sensor();
@@ -88,19 +87,7 @@ pub fn params_for(run: &SimRun, mode: Mode) -> Params {
     // SCENARIO.md §2: the same g in the simulator and the filters (both modes).
     p.gravity_m_s2 = run.config.gravity_m_s2;
     p.accel_bias_sigma_m_s2 = sim_accel_bias_sigma_m_s2(&sensor.accel_bias_m_s2);
-    if mode == Mode::Recommended {
-        p.platform = platform_of(run.config.scenario);
-    }
     p
-}
-
-/// The platform a user declares for a scenario: `ship` is a vessel, the rest ride on
-/// the ground (the default).
-pub fn platform_of(scenario: Scenario) -> Platform {
-    match scenario {
-        Scenario::Ship => Platform::Marine,
-        _ => Platform::Ground,
-    }
 }
 
 /// Residual accelerometer error of a simulated sensor besides its bias, m/s²: the

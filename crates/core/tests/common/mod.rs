@@ -1,9 +1,9 @@
 //! Shared helpers of the scenario tests: run the cascade on a simulated run and score it.
 #![allow(dead_code)]
 
-use cascade_ahrs::{Estimator, Flags, Mode, Params, Platform};
+use cascade_ahrs::{Estimator, Flags, Mode, Params};
 use cascade_ahrs_eval::{paper_metrics, EstSample, PaperMetrics, TruthRef};
-use cascade_ahrs_sim::{Scenario, SimRun};
+use cascade_ahrs_sim::SimRun;
 
 /// Outputs per IMU sample.
 pub struct Output {
@@ -35,11 +35,6 @@ pub fn params_for(run: &SimRun, mode: Mode) -> Params {
         accel_bias_sigma_m_s2: (s.accel_bias_m_s2.iter().map(|b| b * b).sum::<f64>() / 3.0
             + 0.005 * 0.005)
             .sqrt(),
-        // as the CLI's: `ship` is declared a vessel
-        platform: match (run.config.scenario, mode) {
-            (Scenario::Ship, Mode::Recommended) => Platform::Marine,
-            _ => base.platform,
-        },
         ..base
     }
 }
