@@ -705,25 +705,14 @@ impl<T: Real> Estimator<T> {
         let d = fit.dcm.0;
         // the down vector in the sensor frame is the third row of C (sensor → NED)
         let down = Vec3(d[2]);
-        if fit.tilt_only {
-            // gravity has fixed the tilt before the velocity changes fix the heading
-            let g = self.coeffs.g;
-            self.tilt.update_gravity(
-                &self.params,
-                &self.coeffs,
-                &down.scale(g),
-                g * g * fit.tilt_var,
-            );
-            self.last_down = self.tilt.down();
-            return;
-        }
         // A fit of the window that opened at the first fix since the tilt was lost covers
         // all the GNSS has seen since; the state holds only readings that each include an
         // unknown acceleration (the first of them its start): it starts again from the
         // fit. After a window that restarted, the state has had other GNSS measurements
         // too: it keeps its memory and takes the fit as a gravity measurement (which
-        // opens its covariance if they disagree).
-        if fit.first_window {
+        // opens its covariance if they disagree); so it takes an early fit of the tilt
+        // alone, which gravity has fixed before the velocity changes fix the heading.
+        if fit.first_window && !fit.tilt_only {
             self.tilt.align(&self.params, &down, fit.tilt_var);
         } else {
             let g = self.coeffs.g;
@@ -735,6 +724,9 @@ impl<T: Real> Estimator<T> {
             );
         }
         self.last_down = self.tilt.down();
+        if fit.tilt_only {
+            return;
+        }
         let yaw = d[1][0].atan2(d[0][0]);
         let hv = self.heading.variance();
         let miss = wrap_pi(yaw - self.heading.yaw());

@@ -374,7 +374,7 @@ impl<T: Real> GyroBiasFilter<T> {
 
     /// Gravity in the current frame from one half: its mean reading (carried here, less
     /// the drift of the bias estimated since `b0`) plus the GNSS mean acceleration,
-    /// `g x = ȳ + Cᵀ ā` (its vertical part alone while the heading is not valid); what
+    /// `g x = ȳ + Cᵀ ā` (its vertical part alone while no heading is given); what
     /// is not known of `ā` and the remaining bias uncertainty carried over the half are
     /// its noise (variance per axis).
     fn half_gravity(
@@ -407,7 +407,7 @@ impl<T: Real> GyroBiasFilter<T> {
 
     /// The mean window's measurement: `z = ȳ_B − ȳ_A − Cᵀ(ā_A − ā_B) = (H_A − H_B)(b − b0)`
     /// with `ā` the GNSS mean accelerations of the halves (the horizontal part only when
-    /// the heading is valid).
+    /// a heading is given, `FixContext::heading`).
     fn update_mean(
         &mut self,
         c: &Coefficients<T>,
@@ -428,7 +428,7 @@ impl<T: Real> GyroBiasFilter<T> {
         // kinematic: ȳ_B − ȳ_A = Cᵀ(ā_A − ā_B) (y = Cᵀ(gⁿ − a))
         let da = (v1 - v0).scale(T::ONE / ta) - (*v2 - v1).scale(T::ONE / tb);
         let x = ctx.down;
-        // the vertical part is removed; the horizontal part too once the heading is valid
+        // the vertical part is removed; the horizontal part too once a heading is given
         // (`FixContext::heading`); before, its direction is unknown and it is noise of its
         // magnitude, half on each horizontal axis (the heading's own start may need the
         // bias)

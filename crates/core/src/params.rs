@@ -227,8 +227,9 @@ pub struct Params {
     /// under motion that never lets a quiet window open; the error per window falls as
     /// `|Δv| / (g T²)`. The first window's halves are a quarter of this long and the
     /// second's half, so that a large turn-on bias is learnt within seconds (each window's
-    /// own noise says how much it is worth). Once the heading is valid the horizontal
-    /// part is removed too (what is left is the heading's error, and the vertical bias the
+    /// own noise says how much it is worth). Once the heading says more than nothing
+    /// (σ² < 1/2 rad²: a vector of unknown direction is noise of half its square per
+    /// axis) the horizontal part is removed too (what is left is the heading's error, and the vertical bias the
     /// windows do not estimate is then noise of theirs): on a ground vehicle the heading's
     /// variance is first raised by what the courses scatter beyond their noise, since a
     /// course-born heading is off by that. Inert without GNSS. 0 = off. Default 15

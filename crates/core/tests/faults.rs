@@ -236,13 +236,10 @@ fn gnss_acceleration_bounds_the_adaptive_noise_on_waves() {
     // residuals and the in-motion alignment, the cap matters less: 1.22° against 1.37° with
     // every default; it is what keeps a state whose bias is not yet learnt and that nothing
     // else references from starving itself)
-    // as a ground vehicle (a vessel's tilt compensation adds the velocity change no turn
-    // explains, which bounds the unbounded run too: 1.01° against 1.07°)
     let base = Params {
         bias_gnss_window_s: 0.0,
         tilt_accel_match: false,
         motion_alignment: false,
-        platform: Platform::Ground,
         ..common::params_for(&run, Mode::Recommended)
     };
     let (capped, free) = (
