@@ -295,6 +295,15 @@ pub struct TiltState<T> {
 }
 
 impl<T: Real> TiltState<T> {
+    /// Start the consistency monitor again (its average was formed against a state that
+    /// is no longer held).
+    fn forget_monitor(&mut self) {
+        self.monitor_mean_m_s2 = Vec3::zero();
+        self.monitor_var = T::ZERO;
+        self.monitor_ratio = T::ONE;
+        self.monitor_steps = 0;
+    }
+
     /// Level (`x = e3`) with the initial covariance `init_var · I`, kept in the form
     /// `p` allows.
     pub fn new(p: &Params, init_var: T) -> Self {
@@ -414,10 +423,7 @@ impl<T: Real> TiltFilter<T> {
         s.down = down.normalized();
         s.cov = initial_covariance(p, var.max(T::from_f64(COV_FLOOR)));
         s.accel_ext_m_s2 = Vec3::zero();
-        s.monitor_mean_m_s2 = Vec3::zero();
-        s.monitor_var = T::ZERO;
-        s.monitor_ratio = T::ONE;
-        s.monitor_steps = 0;
+        s.forget_monitor();
     }
 
     /// Re-open the covariance by `var` (capped at [`LOST_VAR`]: any direction) without
@@ -432,10 +438,7 @@ impl<T: Real> TiltFilter<T> {
         self.state.accel_vibration_valid = false;
         self.state.accel_ext_m_s2 = Vec3::zero();
         self.state.innovation_sq_filled = 0;
-        self.state.monitor_mean_m_s2 = Vec3::zero();
-        self.state.monitor_var = T::ZERO;
-        self.state.monitor_ratio = T::ONE;
-        self.state.monitor_steps = 0;
+        self.state.forget_monitor();
     }
 
     /// Add the tilt error that a change `delta_bias` (rad/s) of the gyro-bias estimate
