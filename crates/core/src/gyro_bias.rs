@@ -713,6 +713,24 @@ mod tests {
     use super::*;
     use crate::math::dcm_from_euler;
 
+    // GIVEN a NED acceleration and a tilted attitude, WHEN the heading is given, THEN the
+    // whole acceleration is carried into the sensor frame (Cᵀ a) and what is left is the
+    // heading's error, |a_h|² σ²; WHEN it is not, THEN only the vertical part is known and
+    // the horizontal part is noise of half its square per axis
+    #[test]
+    fn kinematic_part_with_and_without_the_heading() {
+        let (roll, pitch, yaw) = (0.2f64, -0.1f64, 2.5f64);
+        let c = dcm_from_euler(roll, pitch, yaw);
+        let down = c.row(2);
+        let a = Vec3::new(1.5, -2.0, 0.4);
+        let (known, var) = kinematic(&down, Some((yaw, 1e-4)), &a);
+        assert!((known - c.transpose().mul_vec(&a)).norm() < 1e-12);
+        assert!((var - 6.25 * 1e-4).abs() < 1e-15);
+        let (known, var) = kinematic(&down, None, &a);
+        assert!((known - down.scale(0.4)).norm() < 1e-15);
+        assert!((var - 6.25 / 2.0).abs() < 1e-15);
+    }
+
     // ALGORITHM.md §12 test 5 (second part): during a pure rotation about body x
     // at 5 °/s, a 1 s window gives z_b ≈ H_b b, checked against the exact Jacobian.
     // GNSS mean window (extension): under a rocking rotation with a gyro bias and no
