@@ -195,10 +195,12 @@ impl<T: Real> MotionAlignment<T> {
         s.sum_norm += (bb * aa).sqrt();
         s.alpha_sq += aa;
         s.pairs += 1;
-        if s.pairs < 3 {
+        // over an early span only the first window gives a fit (of the tilt)
+        let early = span_s < ALIGN_MIN_SPAN_S;
+        if s.pairs < 3 || early && s.windows != 1 {
             return None;
         }
-        let fit = self.fit(n, T::from_f64(span_s), span_s < ALIGN_MIN_SPAN_S);
+        let fit = self.fit(n, T::from_f64(span_s), early);
         if fit.is_none() && !self.state.active {
             // inconsistent: start again from this fix
             self.open(t_s, v);
@@ -219,8 +221,8 @@ impl<T: Real> MotionAlignment<T> {
 
     /// Solve the window; `Some` when the fit is applied (the window closes), `None` when
     /// it is not yet good enough (the window stays open) or inconsistent (it closes).
-    /// Over an `early` span (shorter than [`ALIGN_MIN_SPAN_S`]) only the first window
-    /// gives a fit, of the tilt alone, and the window stays open either way.
+    /// Over an `early` span (shorter than [`ALIGN_MIN_SPAN_S`], first window only) the fit
+    /// is of the tilt alone, and the window stays open either way.
     #[inline(never)] // less flash (firmware/README.md)
     fn fit(&mut self, n: &FitNoise<T>, span: T, early: bool) -> Option<Alignment<T>> {
         let s = &self.state;
@@ -243,8 +245,7 @@ impl<T: Real> MotionAlignment<T> {
         let cov = info.inverse_spd()?;
         let heading_var = cov.0[2][2] + bias_turn_var;
         let max_var = T::from_f64(ALIGN_MAX_HEADING_SIGMA_RAD * ALIGN_MAX_HEADING_SIGMA_RAD);
-        let first_window = s.windows == 1;
-        if early && !first_window || !early && !(heading_var <= max_var) {
+        if !early && !(heading_var <= max_var) {
             return None;
         }
         // the larger eigenvalue of the level block (whatever the heading)
@@ -264,12 +265,15 @@ impl<T: Real> MotionAlignment<T> {
         // a χ² far above its degrees of freedom (a 4σ bound of its spread)
         if !(chi2 <= dof + T::from_f64(4.0) * (T::TWO * dof).sqrt()) {
             // (an early span is too short to condemn the window)
-            self.state.active = early;
+            if !early {
+                self.state.active = false;
+            }
             return None;
         }
         if !(tilt_var.is_finite() && c.is_finite()) {
             return None;
         }
+        let first_window = self.state.windows == 1;
         if !early {
             self.state = AlignmentState::closed();
         }
