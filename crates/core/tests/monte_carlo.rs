@@ -5,9 +5,12 @@
 //! heading measurement update (GNSS course or acceleration matching) is averaged over all
 //! updates of all seeds and compared with the 95 % band of χ²(M)/M for its M updates. Prints,
 //! per scenario and quantity, the time-averaged seed-averaged NEES and the fraction of samples
-//! inside the band, and the mean NIS with its band; asserts only that everything is finite
-//! (the figures are for the report, not a gate). The filter is given the simulated sensor's
-//! own noise model (`common::params_for`), as a consistency test must.
+//! inside the band, and the mean NIS with its band. Asserts that everything is finite and
+//! that the heading's NEES on S2 and the vehicle and each bias axis's on S2, the vehicle
+//! and road are inside the band; the other figures are reported. The filter is given the
+//! simulated sensor's own model (`told_params`: `common::params_for` and the floors as the
+//! simulator has them), and the gyro samples the mean rate over each interval, as a
+//! consistency test must.
 //!
 //! ```sh
 //! cargo test --release -p cascade-ahrs --test monte_carlo -- --ignored --nocapture
@@ -40,6 +43,25 @@ fn chi2_mean_band(m: usize) -> (f64, f64) {
     (q(-1.959_964), q(1.959_964))
 }
 
+/// The recommended parameters told the simulated sensor (`common::params_for`: noise
+/// densities, g, accelerometer bias RMS and the 0.005 m/s² residual) and what the defaults'
+/// floors stand for on a real sensor, as the simulator has it: the gyro bias random walk
+/// of the profile (0: a constant bias, against the default 1e-5 rad/s/√s), no tremor or
+/// drift under the rest measurement (`rest_noise_floor_rad_s` 0, default 0.02 °/s), and
+/// the same 0.005 m/s² residual as the floor of filter 2's window noise (default 0.02 m/s²).
+/// With the defaults' floors the bias σ are 3–5× too large (NEES 0.04–0.10) and carry the
+/// heading σ with them through `heading_bias_consider`.
+fn told_params(run: &cascade_ahrs_sim::SimRun) -> cascade_ahrs::Params {
+    let mut p = common::params_for(run, Mode::Recommended);
+    p.bias_random_walk_rad_s_sqrt_s = run.config.sensor().gyro_bias_rw_rad_s_sqrt_s;
+    p.rest_noise_floor_rad_s = 0.0;
+    p.bias_noise_floor_m_s2 = SIM_RESIDUAL_M_S2;
+    p
+}
+
+/// The simulated sensor's residual accelerometer error (`common::params_for`), m/s².
+const SIM_RESIDUAL_M_S2: f64 = 0.005;
+
 /// Per quantity: time mean of the seed-averaged NEES, fraction inside the band, samples.
 type NeesRow = (f64, f64, usize);
 
@@ -50,7 +72,14 @@ fn scenario_nees(sc: Scenario) -> ([NeesRow; 6], (f64, usize)) {
     let mut cnt: Vec<[u32; 6]> = Vec::new();
     let (mut nis_sum, mut nis_n) = (0.0, 0usize);
     for seed in 1..=SEEDS {
-        let run = simulate(&SimConfig::new(sc, sc.default_profile(), seed));
+        // The gyro outputs the mean rate over each sample interval, as every scenario but
+        // S2, S1 and the vehicle does (and a digital MEMS gyro): the samples then mean what
+        // every filter here takes them for. With SCENARIO.md's instantaneous samples the
+        // integrated heading leads the truth by one sample in each turn (rate × Δt, 0.09°
+        // at S2's 9 °/s), a convention of the data that no σ is meant to carry.
+        let mut config = SimConfig::new(sc, sc.default_profile(), seed);
+        config.gyro_interval_mean = true;
+        let run = simulate(&config);
         if sum.is_empty() {
             sum = vec![[0.0; 6]; run.imu.len()];
             cnt = vec![[0; 6]; run.imu.len()];
@@ -58,7 +87,7 @@ fn scenario_nees(sc: Scenario) -> ([NeesRow; 6], (f64, usize)) {
         // the recommended parameters told the simulated sensor's own noise model (its noise
         // densities, g, its accelerometer bias RMS and the 0.005 m/s² residual): a
         // consistency test holds the filter to the noise it is told
-        let params = common::params_for(&run, Mode::Recommended);
+        let params = told_params(&run);
         let mut est = Estimator::<f64>::new(params, run.dt_s).expect("sensor parameters");
         let mut gnss = run.gnss.iter().peekable();
         for (i, (imu, truth)) in run.imu.iter().zip(&run.truth).enumerate().take(sum.len()) {
@@ -134,6 +163,14 @@ fn scenario_nees(sc: Scenario) -> ([NeesRow; 6], (f64, usize)) {
 #[test]
 #[ignore = "50 seeds × 4 scenarios (minutes); run with --ignored"]
 fn monte_carlo_nees_against_the_95_percent_band() {
+    // what must stay inside the band (time mean): the heading on S2 and the vehicle
+    // (issue 11), and each gyro-bias axis on the cars; the rest is reported
+    let gated = |sc: Scenario, j: usize| match sc {
+        Scenario::S2 | Scenario::Vehicle => j >= 2,
+        Scenario::Road => j >= 3,
+        _ => false,
+    };
+    let mut outside = Vec::new();
     for sc in [
         Scenario::S2,
         Scenario::Vehicle,
@@ -150,6 +187,10 @@ fn monte_carlo_nees_against_the_95_percent_band() {
                 BAND.1
             );
             assert!(mean.is_finite());
+            let j = NAMES.iter().position(|n| n == name).unwrap_or(0);
+            if gated(sc, j) && !(BAND.0..=BAND.1).contains(&mean) {
+                outside.push(format!("{} {name} {mean:.3}", sc.name()));
+            }
         }
         let (lo, hi) = chi2_mean_band(m);
         println!(
@@ -158,4 +199,10 @@ fn monte_carlo_nees_against_the_95_percent_band() {
         );
         assert!(nis.is_finite());
     }
+    assert!(
+        outside.is_empty(),
+        "seed-averaged NEES outside [{:.3}, {:.3}]: {outside:?}",
+        BAND.0,
+        BAND.1
+    );
 }
