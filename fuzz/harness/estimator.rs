@@ -274,7 +274,7 @@ fn extension(bytes: &mut Bytes<'_>, p: &mut Params) {
         mount_yaw_sigma_deg,
     );
     p.heading_init_fixes = usize::from(bytes.u8() % 20);
-    // added later still: one more byte of switches (bits 0–4)
+    // added later still: one more byte of switches (bits 0–5)
     let b = bytes.u8();
     if b & 1 != 0 {
         p.heading_bias_consider = !p.heading_bias_consider;
@@ -290,6 +290,9 @@ fn extension(bytes: &mut Bytes<'_>, p: &mut Params) {
     }
     if b & 16 != 0 {
         p.motion_alignment = !p.motion_alignment;
+    }
+    if b & 32 != 0 {
+        p.heading_attitude_propagation = !p.heading_attitude_propagation;
     }
 }
 

@@ -41,7 +41,7 @@ enum Command {
         /// Sensor profiles to run (consumer, adis16488, paper)
         #[arg(long, value_delimiter = ',', default_value = "paper,consumer")]
         profiles: Vec<Profile>,
-        /// Scenario (s2, s1, vehicle, ship, road, shock, gap-turn, spin-start, tumble)
+        /// Scenario (s2, s1, vehicle, ship, road, shock, gap-turn, spin-start, tumble, aerobatic)
         #[arg(long, default_value = "s2")]
         scenario: Scenario,
         /// Print every figure of the tables as JSON instead of tables
@@ -114,7 +114,7 @@ enum Command {
     },
     /// Run every baseline and peer filter on scenarios or recordings and compare their errors and cost
     Compare {
-        /// Scenario names (s2, s1, vehicle, ship, road, shock, gap-turn, spin-start, tumble) or recording folders / folders holding recordings (e.g. data/)
+        /// Scenario names (s2, s1, vehicle, ship, road, shock, gap-turn, spin-start, tumble, aerobatic) or recording folders / folders holding recordings (e.g. data/)
         inputs: Vec<String>,
         /// Print one JSON object per input instead of tables
         #[arg(long)]
@@ -189,7 +189,7 @@ enum Command {
     },
     /// Simulate a scenario and write it in the layout of ../shared/data (imu.csv, gnss.csv, truth.csv, meta.json)
     Simulate {
-        /// Scenario (s2, s1, vehicle, ship, road, shock, gap-turn, spin-start, tumble)
+        /// Scenario (s2, s1, vehicle, ship, road, shock, gap-turn, spin-start, tumble, aerobatic)
         #[arg(long, default_value = "s2")]
         scenario: Scenario,
         /// Sensor profile (consumer, adis16488, paper)

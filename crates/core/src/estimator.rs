@@ -653,8 +653,15 @@ impl<T: Real> Estimator<T> {
         if !gap {
             let w_hat = w_step - self.gyro_bias.bias();
             let pbzz = self.gyro_bias.cov().0[2][2];
-            self.heading
-                .predict_from_down(p, c, &w_hat, &self.last_down, dt, pbzz);
+            self.heading.predict_from_down(
+                p,
+                c,
+                &w_hat,
+                &self.last_down,
+                Some(&self.tilt.down()),
+                dt,
+                pbzz,
+            );
         }
         // 7b. heading aiding: gyro heading and integrated level specific force (heading_aid.rs)
         if gap {

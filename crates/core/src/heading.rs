@@ -173,17 +173,24 @@ impl<T: Real> HeadingFilter<T> {
             pitch.cos(),
             dt,
             bias_var_z,
+            None,
         );
     }
 
     /// [`HeadingFilter::predict`] with φ and θ given by the previous down vector
     /// `x = [−sin θ, cos θ sin φ, cos θ cos φ]` (no trigonometric function needed).
+    /// With `heading_attitude_propagation` and the tilt filter's present down vector
+    /// `new_down`, the heading is instead that of the attitude carried by the gyro step
+    /// and brought onto `new_down` by the least rotation
+    /// ([`crate::math::yaw_after_rotation`]); the covariance is propagated as before.
+    #[allow(clippy::too_many_arguments)] // the inputs of one step
     pub fn predict_from_down(
         &mut self,
         p: &Params,
         c: &Coefficients<T>,
         w_hat: &Vec3<T>,
         down: &Vec3<T>,
+        new_down: Option<&Vec3<T>>,
         dt: T,
         bias_var_z: T,
     ) {
@@ -200,7 +207,16 @@ impl<T: Real> HeadingFilter<T> {
         } else {
             (T::ZERO, T::ONE, T::ZERO)
         };
-        self.predict_trig(p, c, w_hat, sf, cf, ct, dt, bias_var_z);
+        let exact = new_down
+            .filter(|_| p.heading_attitude_propagation && dt > T::ZERO)
+            .and_then(|d1| {
+                let mut w = *w_hat;
+                if p.heading_bias_state {
+                    w.0[2] -= self.state.bias_z_rad_s;
+                }
+                crate::math::yaw_after_rotation(down, self.state.yaw_rad, &w.scale(dt), d1)
+            });
+        self.predict_trig(p, c, w_hat, sf, cf, ct, dt, bias_var_z, exact);
     }
 
     #[allow(clippy::too_many_arguments)]
@@ -214,6 +230,7 @@ impl<T: Real> HeadingFilter<T> {
         cos_pitch: T,
         dt: T,
         bias_var_z: T,
+        exact_yaw: Option<T>,
     ) {
         let s = &mut self.state;
         let mut ct = cos_pitch;
@@ -222,7 +239,11 @@ impl<T: Real> HeadingFilter<T> {
             ct = if ct < T::ZERO { -min_c } else { min_c };
         }
         let ict = T::ONE / ct;
-        let mut rate = (w_hat.0[1] * sf + w_hat.0[2] * cf) * ict; // eq. 46
+        let mut rate = match exact_yaw {
+            // the attitude's own yaw change (its bias term included)
+            Some(y) => wrap_pi(y - s.yaw_rad) / dt,
+            None => (w_hat.0[1] * sf + w_hat.0[2] * cf) * ict, // eq. 46
+        };
         s.yaw_rate_rad_s = rate;
         s.body_rate_z_rad_s = w_hat.0[2];
         // Q_ψ = Δt²(σ_g² + P_b,zz)/cos²θ, σ_g² = N_g²/Δt (§6.1)
@@ -231,7 +252,9 @@ impl<T: Real> HeadingFilter<T> {
         if p.heading_bias_state {
             // ψ̇ = ψ̇_gyro − b_z cos φ / cos θ; F = [[1, −Δt cos φ/cos θ], [0, 1]]
             let f01 = -dt * cf * ict;
-            rate -= s.bias_z_rad_s * cf * ict;
+            if exact_yaw.is_none() {
+                rate -= s.bias_z_rad_s * cf * ict;
+            }
             let a = p0[0][0] + f01 * (p0[1][0] + p0[0][1]) + f01 * f01 * p0[1][1];
             let b = p0[0][1] + f01 * p0[1][1];
             s.cov = [[a + q_psi, b], [b, p0[1][1] + c.heading_bias_rw_psd * dt]];
@@ -264,7 +287,7 @@ impl<T: Real> HeadingFilter<T> {
         cap_yaw_variance(&mut s.cov);
         // one step moves the heading by far less than 2π: wrap by one turn when it
         // leaves (−π, π] (the same value wrap_pi gives), wrap_pi otherwise
-        let mut yaw = s.yaw_rad + dt * rate;
+        let mut yaw = exact_yaw.unwrap_or(s.yaw_rad + dt * rate);
         let two_pi = T::TWO * T::PI;
         if yaw > T::PI {
             yaw -= two_pi;

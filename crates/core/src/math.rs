@@ -503,6 +503,64 @@ pub fn roll_pitch_from_down<T: Real>(x: &Vec3<T>) -> (T, T) {
     (roll, pitch)
 }
 
+/// The ZYX yaw after one gyro step, from the attitude itself: the rotation `C` whose third
+/// row is `prev_down` and whose yaw is `yaw` is carried by the body rotation `Exp([φ×])`,
+/// then turned by the least body rotation that brings its third row onto `new_down` (the
+/// tilt filter's, after its own prediction and correction); returns the yaw of that
+/// rotation. No Euler rate is formed, so nothing is singular at pitch ±90° (where eq. 46's
+/// `1/cos θ` is), and a tilt correction does not turn the attitude about the vertical
+/// (with the yaw held, a roll change `δφ` turns it by `−sin θ δφ`). `None` if an input is
+/// not finite or a down vector is zero.
+pub fn yaw_after_rotation<T: Real>(
+    prev_down: &Vec3<T>,
+    yaw: T,
+    phi: &Vec3<T>,
+    new_down: &Vec3<T>,
+) -> Option<T> {
+    let (n0, n1) = (prev_down.norm(), new_down.norm());
+    if !(n0 > T::ZERO && n1 > T::ZERO && n0.is_finite() && n1.is_finite() && phi.is_finite()) {
+        return None;
+    }
+    let d0 = prev_down.scale(T::ONE / n0);
+    let d1 = new_down.scale(T::ONE / n1);
+    // C = Rz(ψ) Ry(θ) Rx(φ) from d0 = [−sin θ, cos θ sin φ, cos θ cos φ] and ψ
+    let ct = d0.0[1].hypot(d0.0[2]);
+    let st = -d0.0[0];
+    let (sf, cf) = if ct > T::ZERO {
+        (d0.0[1] / ct, d0.0[2] / ct)
+    } else {
+        (T::ZERO, T::ONE)
+    };
+    let (sy, cy) = yaw.sin_cos();
+    // the first two rows of C (the yaw needs only its first column at the end)
+    let r0 = Vec3([cy * ct, cy * st * sf - sy * cf, cy * st * cf + sy * sf]);
+    let r1 = Vec3([sy * ct, sy * st * sf + cy * cf, sy * st * cf - cy * sf]);
+    let e = rotation_exp(phi);
+    let (r0, r1, r2) = (
+        e.transpose().mul_vec(&r0),
+        e.transpose().mul_vec(&r1),
+        e.transpose().mul_vec(&d0),
+    );
+    // the least rotation M with M d1 = d2 (d2 the carried third row): about d1 × d2
+    let axis = d1.cross(&r2);
+    let sin_a = axis.norm();
+    let cos_a = d1.dot(&r2);
+    // first column of C M: M e_x by Rodrigues (M = I + sin a [u×] + (1 − cos a) [u×]²)
+    let mx = if sin_a > T::ZERO {
+        let u = axis.scale(T::ONE / sin_a);
+        let ex = Vec3([T::ONE, T::ZERO, T::ZERO]);
+        let uxe = u.cross(&ex);
+        let uuxe = u.cross(&uxe);
+        ex + uxe.scale(sin_a) + uuxe.scale(T::ONE - cos_a)
+    } else {
+        Vec3([T::ONE, T::ZERO, T::ZERO])
+    };
+    let c00 = r0.dot(&mx);
+    let c10 = r1.dot(&mx);
+    let out = c10.atan2(c00);
+    out.is_finite().then_some(out)
+}
+
 /// ZYX Euler angles `(roll, pitch, yaw)` of a rotation matrix.
 pub fn euler_from_dcm<T: Real>(c: &Mat3<T>) -> (T, T, T) {
     let (roll, pitch) = roll_pitch_from_down(&c.row(2));
@@ -587,6 +645,45 @@ mod tests {
     use super::*;
 
     const TOL: f64 = 1e-12; // f64 round-off on O(1) quantities
+
+    // GIVEN attitudes up to 0.01° from the vertical and a gyro step, WHEN the yaw is carried
+    // with the attitude and the new down vector is the carried one, THEN it is the yaw of
+    // C Exp([φ×]); WHEN the new down vector is the carried one turned about a horizontal
+    // axis (a tilt correction), THEN the yaw is that of the turned attitude, whose rotation
+    // about the vertical is the same
+    #[test]
+    fn yaw_after_rotation_follows_the_attitude_to_the_vertical() {
+        let phi = v(0.012, -0.021, 0.034);
+        let e = rotation_exp(&phi);
+        for (roll, pitch, yaw) in [
+            (20.0f64, 10.0f64, 30.0f64),
+            (-120.0, 80.0, -100.0),
+            (45.0, -89.99, 170.0),
+            (175.0, 89.99, -5.0),
+        ] {
+            let c = dcm_from_euler(roll.to_radians(), pitch.to_radians(), yaw.to_radians());
+            let d0 = c.row(2);
+            let carried = c.mul_mat(&e);
+            let (_, _, want) = euler_from_dcm(&carried);
+            let got =
+                yaw_after_rotation(&d0, yaw.to_radians(), &phi, &carried.row(2)).expect("finite");
+            assert!(
+                wrap_pi(got - want).abs() < 1e-9,
+                "{roll} {pitch}: {got} {want}"
+            );
+            // a tilt correction: 0.5° about the horizontal nav axis [0.6, 0.8, 0]
+            let turn = rotation_exp(&v(0.6, 0.8, 0.0).scale(0.5f64.to_radians()));
+            let corrected = turn.mul_mat(&carried);
+            let (_, _, want) = euler_from_dcm(&corrected);
+            let got =
+                yaw_after_rotation(&d0, yaw.to_radians(), &phi, &corrected.row(2)).expect("finite");
+            assert!(
+                wrap_pi(got - want).abs() < 1e-7,
+                "{roll} {pitch}: {got} {want}"
+            );
+        }
+        assert!(yaw_after_rotation(&v(0.0, 0.0, 0.0), 0.0, &phi, &v(0.0, 0.0, 1.0)).is_none());
+    }
 
     fn v(a: f64, b: f64, c: f64) -> Vec3<f64> {
         Vec3::new(a, b, c)

@@ -460,6 +460,16 @@ pub struct Params {
     /// `course_adaptive_noise` and the GNSS mean windows' mean down vector), S2, road and
     /// gis-drive 5–30 % better, V within 0.004° (docs/extensions.md).
     pub heading_bias_consider: bool,
+    /// Propagate the heading with the attitude itself instead of eq. 46's Euler rate: the
+    /// rotation of the previous down vector and heading is carried by the gyro step, brought
+    /// onto the tilt filter's new down vector by the least rotation, and its ZYX yaw taken
+    /// (extension, [`crate::math::yaw_after_rotation`]). Nothing is singular at pitch ±90°
+    /// (eq. 46 divides by cos θ), and a tilt correction no longer turns the attitude about
+    /// the vertical (with ψ held, a roll change δφ turns it by −sin θ δφ). Default true
+    /// (Paper false): `aerobatic` (loops, dives to −75°) as an aircraft, heading away from
+    /// the vertical 10.2/9.7/5.0° → 0.33/0.29/2.23° (seeds 1–3); S2, V and road within
+    /// 0.001°, `ship` within 0.006° (docs/extensions.md).
+    pub heading_attitude_propagation: bool,
     /// Course innovations beyond their predicted variance `P_ψ + R_ψ` raise `R_ψ` by that
     /// excess (covariance matching over the last 30 courses, as the acceleration
     /// matching's magnitude residuals): a course that departs from the heading more than
@@ -643,6 +653,7 @@ impl Params {
             gnss_accel_turn_rate: true,
             heading_bias_state: false,
             heading_bias_consider: true,
+            heading_attitude_propagation: true,
             course_adaptive_noise: true,
             heading_bias_init_sigma_rad_s: 0.1 * DEG,
             heading_bias_random_walk_rad_s_sqrt_s: 3e-4,
@@ -684,6 +695,7 @@ impl Params {
             bias_accel_inflation_m2_s4: 1.0,
             heading_bias_state: false,
             heading_bias_consider: false,
+            heading_attitude_propagation: false,
             course_adaptive_noise: false,
             bias_innovation_gate: f64::INFINITY,
             tilt_propagation: TiltPropagation::FirstOrder,

@@ -494,3 +494,60 @@ fn heading_sigma_grows_with_the_unlearnt_z_bias() {
     );
     assert!(w60 < 0.5 * s60, "{w60} vs {s60}");
 }
+
+/// Truth pitch of a truth quaternion, rad.
+fn truth_pitch(q: [f64; 4]) -> f64 {
+    let [w, x, y, z] = q;
+    (2.0 * (w * y - z * x)).clamp(-1.0, 1.0).asin()
+}
+
+/// RMS heading error (deg) over the rows claiming a valid heading after 40 s whose true
+/// pitch is within ±60° (where the ZYX yaw is well defined), and its largest.
+fn aerobatic_heading_deg(run: &SimRun, p: Params) -> (f64, f64) {
+    let tr = trace(run, p);
+    let e: Vec<f64> = (0..tr.t.len())
+        .filter(|&k| {
+            tr.t[k] > 40.0
+                && tr.valid[k]
+                && truth_pitch(run.truth[k].q_wxyz).abs() < 60f64.to_radians()
+        })
+        .map(|k| tr.err[k].to_degrees())
+        .collect();
+    assert!(e.len() > run.truth.len() / 2, "{} rows", e.len());
+    let rms = (e.iter().map(|x| x * x).sum::<f64>() / e.len() as f64).sqrt();
+    (rms, e.iter().fold(0.0f64, |m, x| m.max(x.abs())))
+}
+
+#[test]
+fn the_heading_survives_loops_and_dives() {
+    for seed in 1..=3 {
+        // GIVEN an aircraft flying loops and dives to −75° (`aerobatic`)
+        let run = simulate(&SimConfig::new(
+            Scenario::Aerobatic,
+            Profile::Consumer,
+            seed,
+        ));
+        let air = Params {
+            platform: Platform::Air,
+            ..common::params_for(&run, Mode::Recommended)
+        };
+        // WHEN the heading is carried with the attitude (the default) and by eq. 46
+        let (rms, max) = aerobatic_heading_deg(&run, air);
+        let (rms46, max46) = aerobatic_heading_deg(
+            &run,
+            Params {
+                heading_attitude_propagation: false,
+                ..air
+            },
+        );
+        // THEN away from the vertical the heading is within 2.5° RMS and never 20° off
+        // (measured 0.33, 0.29, 2.23°; largest 3.2, 2.1, 8.6°), and better than eq. 46's
+        // Euler rate, which a loop's pass through pitch ±90° throws off (10.2, 9.7, 5.0°;
+        // largest 178, 174, 106°)
+        assert!(rms < 2.5 && max < 20.0, "seed {seed}: {rms} {max}");
+        assert!(
+            rms < 0.5 * rms46 && max46 > 20.0,
+            "seed {seed}: {rms} vs {rms46}"
+        );
+    }
+}

@@ -2,7 +2,7 @@
 //! data (a simulated scenario or recordings), fed the same samples, scored the same way.
 //!
 //! * Inputs: a scenario name (`s2`, `s1`, `vehicle`, `ship`, `road`, `shock`, `gap-turn`,
-//!   `spin-start`, `tumble`; simulated with the given seed, profile and [`simrun::SimArgs`]
+//!   `spin-start`, `tumble`, `aerobatic`; simulated with the given seed, profile and [`simrun::SimArgs`]
 //!   options) or a recording folder / folder of recordings (as `eval` takes).
 //! * Filters: [`all_filters`] with the data's gravity and noise densities; when the data have
 //!   a magnetometer, also the filters that use it (`gyro-mag-heading-kf`, the `-9d` peers and

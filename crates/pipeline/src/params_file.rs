@@ -206,6 +206,7 @@ fn entries() -> Vec<Entry> {
         bool_entry!(gnss_accel_turn_rate, "that acceleration is the turn term psi_dot x v (else the difference of consecutive GNSS velocities)"),
         bool_entry!(heading_bias_state, "2-state heading filter [psi, b_z] (section 6)"),
         bool_entry!(heading_bias_consider, "1-state heading: carry its covariance with filter 2's z-bias error (consider term), so the heading sigma grows while that bias is unlearnt"),
+        bool_entry!(heading_attitude_propagation, "propagate the heading with the attitude itself (no Euler rate: nothing singular at pitch +-90 deg, tilt corrections do not turn the heading)"),
         bool_entry!(course_adaptive_noise, "raise the course noise by the course innovations' excess over P + R (covariance matching, last 30 courses)"),
         f64_entry!(heading_bias_init_sigma_rad_s, "initial 1-sigma of the heading filter's z bias [rad/s]"),
         f64_entry!(heading_bias_random_walk_rad_s_sqrt_s, "random walk of the heading filter's z bias [rad/s/sqrt(s)]"),

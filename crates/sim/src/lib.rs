@@ -13,6 +13,7 @@
 //! |---|---|---|
 //! | `ship` | wave motion (roll/pitch multi-sine, heave, surge/sway), 0.5–1.5 m/s, wandering heading, per-seed turn-on bias 0.3–0.5 °/s | 1800 s, 100 Hz |
 //! | `road` | car 5–25 m/s with stops, ±3–5° grades, corners up to 4 m/s², 10–40 Hz vibration | 600 s, 100 Hz |
+//! | `aerobatic` | aircraft at 20 m/s along its body x axis: banked turns, two loops, dives to pitch −75° (one with a half roll there), an axial roll, a climb to +60° | 240 s, 100 Hz |
 //! | `shock` | rest, 0.5 s of saturated samples at 20 s, rest at the same attitude | 60 s |
 //! | `gap-turn` | rest, 20 s logging gap (20–40 s) turning to roll 60°, pitch −30°, rest | 80 s |
 //! | `spin-start` | starts spinning at 2 rev/s, at rest from 5.25 s | 60 s |

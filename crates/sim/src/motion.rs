@@ -217,6 +217,8 @@ pub(crate) struct RotMotion {
     /// Attitude at the start of each segment and (last entry) after the last one.
     q_knots: Vec<[f64; 4]>,
     segments: Vec<RotSegment>,
+    /// Airspeed along the body x axis, m/s (0: the segments' own small translations).
+    flight_speed_m_s: f64,
 }
 
 impl RotMotion {
@@ -229,7 +231,24 @@ impl RotMotion {
             q = quat_mul(q, quat_axis_angle(s.axis, angle));
             q_knots.push(q);
         }
-        RotMotion { q_knots, segments }
+        RotMotion {
+            q_knots,
+            segments,
+            flight_speed_m_s: 0.0,
+        }
+    }
+
+    /// The same rotations flown by an aircraft at `speed_m_s` along its body x axis:
+    /// `vⁿ = V C e_x`, `aⁿ = V C (ω × e_x)` (the segments' translations are not used).
+    #[must_use]
+    pub fn flying(mut self, speed_m_s: f64) -> Self {
+        self.flight_speed_m_s = speed_m_s;
+        self
+    }
+
+    /// True when the body flies along its x axis ([`RotMotion::flying`]).
+    pub fn is_flying(&self) -> bool {
+        self.flight_speed_m_s > 0.0
     }
 
     /// Time of the end of the last segment, s (0 without segments).
@@ -260,6 +279,15 @@ impl RotMotion {
             _ => (self.q_knots[idx], [0.0; 3]),
         };
         let c = dcm_from_quat(q);
+        let v = self.flight_speed_m_s;
+        if v > 0.0 {
+            // vⁿ = V C e_x; aⁿ = V C (ω × e_x) = V C [0, ω_z, −ω_y]
+            let body_acc = [0.0, v * w[2], -v * w[1]];
+            for i in 0..3 {
+                vel[i] = v * c[i][0];
+                acc[i] = c[i][0] * body_acc[0] + c[i][1] * body_acc[1] + c[i][2] * body_acc[2];
+            }
+        }
         let (roll, pitch, yaw) = euler_from_dcm(&c);
         State {
             c,
@@ -272,7 +300,7 @@ impl RotMotion {
             acc_ned_m_s2: acc,
             vel_ned_m_s: vel,
             speed_m_s: (vel[0] * vel[0] + vel[1] * vel[1] + vel[2] * vel[2]).sqrt(),
-            moving: w != [0.0; 3],
+            moving: v > 0.0 || w != [0.0; 3],
         }
     }
 

@@ -61,6 +61,14 @@ pub enum Scenario {
     /// (≤ 0.45 m/s²);
     /// motion ends at 49 s, rest to 60 s.
     Tumble,
+    /// Aerobatic flight (`aerobatic`): 240 s at 100 Hz of an aircraft flying at a constant
+    /// 20 m/s along its body x axis (no sideslip or angle of attack; `crab_deg` adds a
+    /// wind, as on S1/S2): 30 s straight and level, then banked turns, two loops, dives
+    /// to pitch −75° held for 2 s (one with a half roll there), an axial roll and a
+    /// climb to +60°, each a rotation about a fixed body axis from rest rate to rest
+    /// rate, with straight flight between them. Peak rates 50–180 °/s, accelerations up
+    /// to 2.6 g: the manoeuvres of `apm-plane-testlog2`'s flight with an exact truth.
+    Aerobatic,
 }
 
 /// A fault window of a scenario (written to `meta.json` as `fault`).
@@ -108,7 +116,7 @@ pub const SHOCK_OVERRANGE_FACTOR: f64 = 1.25;
 
 impl Scenario {
     /// All scenarios.
-    pub const ALL: [Scenario; 9] = [
+    pub const ALL: [Scenario; 10] = [
         Scenario::S2,
         Scenario::S1,
         Scenario::Vehicle,
@@ -118,6 +126,7 @@ impl Scenario {
         Scenario::GapTurn,
         Scenario::SpinStart,
         Scenario::Tumble,
+        Scenario::Aerobatic,
     ];
     /// The scenarios of SCENARIO.md (S2, S1, vehicle).
     pub const PAPER: [Scenario; 3] = [Scenario::S2, Scenario::S1, Scenario::Vehicle];
@@ -130,7 +139,7 @@ impl Scenario {
     ];
     /// Accepted names, for messages.
     pub const NAMES: &'static str =
-        "s2, s1, vehicle, ship, road, shock, gap-turn, spin-start, tumble";
+        "s2, s1, vehicle, ship, road, shock, gap-turn, spin-start, tumble, aerobatic";
 
     /// Length of the run, s (the last sample is at this time).
     #[must_use]
@@ -142,6 +151,7 @@ impl Scenario {
             Scenario::Road => 600.0,
             Scenario::Shock | Scenario::SpinStart | Scenario::Tumble => 60.0,
             Scenario::GapTurn => 80.0,
+            Scenario::Aerobatic => 240.0,
         }
     }
 
@@ -176,6 +186,7 @@ impl Scenario {
             Scenario::GapTurn => 10.0,
             Scenario::SpinStart => -40.0,
             Scenario::Tumble => 30.0,
+            Scenario::Aerobatic => 60.0,
         }
     }
 
@@ -188,11 +199,11 @@ impl Scenario {
         }
     }
 
-    /// True for the air scenarios (S1, S2), where `crab_deg` means wind; on the others it
-    /// means a mount yaw of the IMU.
+    /// True for the air scenarios (S1, S2, aerobatic), where `crab_deg` means wind; on the
+    /// others it means a mount yaw of the IMU.
     #[must_use]
     pub fn is_air(&self) -> bool {
-        matches!(self, Scenario::S2 | Scenario::S1)
+        matches!(self, Scenario::S2 | Scenario::S1 | Scenario::Aerobatic)
     }
 
     /// True where the gyro outputs the mean rate over each sample interval, as a digital
@@ -235,7 +246,7 @@ impl Scenario {
     }
 
     /// The lower-case name accepted by [`FromStr`] (`"s2"`, `"s1"`, `"vehicle"`, `"ship"`,
-    /// `"road"`, `"shock"`, `"gap-turn"`, `"spin-start"`, `"tumble"`).
+    /// `"road"`, `"shock"`, `"gap-turn"`, `"spin-start"`, `"tumble"`, `"aerobatic"`).
     #[must_use]
     pub fn name(&self) -> &'static str {
         match self {
@@ -248,6 +259,7 @@ impl Scenario {
             Scenario::GapTurn => "gap-turn",
             Scenario::SpinStart => "spin-start",
             Scenario::Tumble => "tumble",
+            Scenario::Aerobatic => "aerobatic",
         }
     }
 }
@@ -274,6 +286,7 @@ impl FromStr for Scenario {
             "gap-turn" => Ok(Scenario::GapTurn),
             "spin-start" => Ok(Scenario::SpinStart),
             "tumble" => Ok(Scenario::Tumble),
+            "aerobatic" => Ok(Scenario::Aerobatic),
             _ => Err(SimError::UnknownName {
                 kind: "scenario",
                 name: s.to_owned(),
@@ -745,6 +758,47 @@ const TUMBLE_SEGMENTS: [(f64, f64, [f64; 3], f64); 11] = [
     (45.0, 4.0, [0.0, 0.0, 1.0], 720.0),
 ];
 
+/// Airspeed of the `aerobatic` scenario, m/s (constant, along the body x axis).
+pub const AEROBATIC_SPEED_M_S: f64 = 20.0;
+
+/// The manoeuvres of `aerobatic`: (start s, length s, body axis, angle deg), each rest
+/// rate to rest rate (`RotProfile::Smooth`, peak rate twice the mean).
+const AEROBATIC_SEGMENTS: [(f64, f64, [f64; 3], f64); 22] = [
+    // banked turn right: roll to 45°, 90° about the (now tilted) body axis that is the
+    // vertical, roll back
+    (30.0, 2.0, [1.0, 0.0, 0.0], 45.0),
+    (32.0, 8.0, [0.0, 1.0, 1.0], 90.0),
+    (40.0, 2.0, [1.0, 0.0, 0.0], -45.0),
+    // inside loop
+    (50.0, 10.0, [0.0, 1.0, 0.0], 360.0),
+    // dive to pitch −75°, held 2 s, pull out
+    (66.0, 3.0, [0.0, 1.0, 0.0], -75.0),
+    (71.0, 3.0, [0.0, 1.0, 0.0], 75.0),
+    // axial roll
+    (80.0, 4.0, [1.0, 0.0, 0.0], 360.0),
+    // banked turn left, 180°, bank 60°
+    (90.0, 2.0, [1.0, 0.0, 0.0], -60.0),
+    (92.0, 10.0, [0.0, -0.866_025_403_784_438_6, 0.5], -180.0),
+    (102.0, 2.0, [1.0, 0.0, 0.0], 60.0),
+    // dive to −75° with a half roll and back there, pull out
+    (112.0, 3.0, [0.0, 1.0, 0.0], -75.0),
+    (115.0, 2.0, [1.0, 0.0, 0.0], 180.0),
+    (117.0, 2.0, [1.0, 0.0, 0.0], -180.0),
+    (119.0, 3.0, [0.0, 1.0, 0.0], 75.0),
+    // second loop, slower
+    (130.0, 14.0, [0.0, 1.0, 0.0], 360.0),
+    // climb to +60° and back
+    (152.0, 3.0, [0.0, 1.0, 0.0], 60.0),
+    (157.0, 3.0, [0.0, 1.0, 0.0], -60.0),
+    // banked turn right, 270°, bank 30°
+    (168.0, 2.0, [1.0, 0.0, 0.0], 30.0),
+    (170.0, 20.0, [0.0, 0.5, 0.866_025_403_784_438_6], 270.0),
+    (190.0, 2.0, [1.0, 0.0, 0.0], -30.0),
+    // a last dive to −60°, pull out, then straight to the end
+    (200.0, 3.0, [0.0, 1.0, 0.0], -60.0),
+    (205.0, 3.0, [0.0, 1.0, 0.0], 60.0),
+];
+
 /// Quaternion `[w, x, y, z]` and rotation of the body from `from` to `to` (both body→NED):
 /// returns the body-frame unit axis and angle (rad) of `from⁻¹ ⊗ to`.
 fn relative_axis_angle(from: [f64; 4], to: [f64; 4]) -> (Vec3, f64) {
@@ -806,7 +860,7 @@ impl Motion {
     /// Analytic NED position where the motion has one (rotation scenarios), m.
     pub fn analytic_pos_ned(&self, t: f64) -> Option<Vec3> {
         match self {
-            Motion::Rot(m) => Some(m.pos_ned(t)),
+            Motion::Rot(m) if !m.is_flying() => Some(m.pos_ned(t)),
             _ => None,
         }
     }
@@ -959,6 +1013,13 @@ pub(crate) fn motion(scenario: Scenario, yaw0_deg: f64, gravity_m_s2: f64, seed:
                 .map(|(i, &(t0, len, axis, angle))| seg(t0, len, axis, angle, shifts[i % 3]))
                 .collect();
             Motion::Rot(RotMotion::new(q(3.0, -2.0, yaw0), segments))
+        }
+        Scenario::Aerobatic => {
+            let segments = AEROBATIC_SEGMENTS
+                .iter()
+                .map(|&(t0, len, axis, angle)| seg(t0, len, axis, angle, [0.0; 3]))
+                .collect();
+            Motion::Rot(RotMotion::new(q(0.0, 0.0, yaw0), segments).flying(AEROBATIC_SPEED_M_S))
         }
     }
 }
