@@ -182,7 +182,7 @@ impl<T: Real> HeadingFilter<T> {
     /// With `heading_attitude_propagation` and the tilt filter's present down vector
     /// `new_down`, the heading is instead that of the attitude carried by the gyro step
     /// and brought onto `new_down` by the least rotation
-    /// ([`crate::math::yaw_after_rotation`]); the covariance is propagated as before.
+    /// ([`crate::math::yaw_increment`]); the covariance is propagated as before.
     #[allow(clippy::too_many_arguments)] // the inputs of one step
     pub fn predict_from_down(
         &mut self,
@@ -214,7 +214,7 @@ impl<T: Real> HeadingFilter<T> {
                 if p.heading_bias_state {
                     w.0[2] -= self.state.bias_z_rad_s;
                 }
-                crate::math::yaw_after_rotation(down, self.state.yaw_rad, &w.scale(dt), d1)
+                crate::math::yaw_increment(down, &w.scale(dt), d1)
             });
         self.predict_trig(p, c, w_hat, sf, cf, ct, dt, bias_var_z, exact);
     }
@@ -230,7 +230,7 @@ impl<T: Real> HeadingFilter<T> {
         cos_pitch: T,
         dt: T,
         bias_var_z: T,
-        exact_yaw: Option<T>,
+        exact_dyaw: Option<T>,
     ) {
         let s = &mut self.state;
         let mut ct = cos_pitch;
@@ -239,9 +239,9 @@ impl<T: Real> HeadingFilter<T> {
             ct = if ct < T::ZERO { -min_c } else { min_c };
         }
         let ict = T::ONE / ct;
-        let mut rate = match exact_yaw {
+        let mut rate = match exact_dyaw {
             // the attitude's own yaw change (its bias term included)
-            Some(y) => wrap_pi(y - s.yaw_rad) / dt,
+            Some(d) => d / dt,
             None => (w_hat.0[1] * sf + w_hat.0[2] * cf) * ict, // eq. 46
         };
         s.yaw_rate_rad_s = rate;
@@ -252,7 +252,7 @@ impl<T: Real> HeadingFilter<T> {
         if p.heading_bias_state {
             // ψ̇ = ψ̇_gyro − b_z cos φ / cos θ; F = [[1, −Δt cos φ/cos θ], [0, 1]]
             let f01 = -dt * cf * ict;
-            if exact_yaw.is_none() {
+            if exact_dyaw.is_none() {
                 rate -= s.bias_z_rad_s * cf * ict;
             }
             let a = p0[0][0] + f01 * (p0[1][0] + p0[0][1]) + f01 * f01 * p0[1][1];
@@ -287,7 +287,7 @@ impl<T: Real> HeadingFilter<T> {
         cap_yaw_variance(&mut s.cov);
         // one step moves the heading by far less than 2π: wrap by one turn when it
         // leaves (−π, π] (the same value wrap_pi gives), wrap_pi otherwise
-        let mut yaw = exact_yaw.unwrap_or(s.yaw_rad + dt * rate);
+        let mut yaw = s.yaw_rad + exact_dyaw.unwrap_or(dt * rate);
         let two_pi = T::TWO * T::PI;
         if yaw > T::PI {
             yaw -= two_pi;

@@ -503,63 +503,72 @@ pub fn roll_pitch_from_down<T: Real>(x: &Vec3<T>) -> (T, T) {
     (roll, pitch)
 }
 
-/// The ZYX yaw after one gyro step, from the attitude itself: the rotation `C` whose third
-/// row is `prev_down` and whose yaw is `yaw` is carried by the body rotation `Exp([φ×])`,
-/// then turned by the least body rotation that brings its third row onto `new_down` (the
-/// tilt filter's, after its own prediction and correction); returns the yaw of that
-/// rotation. No Euler rate is formed, so nothing is singular at pitch ±90° (where eq. 46's
-/// `1/cos θ` is), and a tilt correction does not turn the attitude about the vertical
-/// (with the yaw held, a roll change `δφ` turns it by `−sin θ δφ`). `None` if an input is
-/// not finite or a down vector is zero.
-pub fn yaw_after_rotation<T: Real>(
-    prev_down: &Vec3<T>,
-    yaw: T,
-    phi: &Vec3<T>,
-    new_down: &Vec3<T>,
-) -> Option<T> {
+/// The change of the ZYX yaw over one gyro step, from the attitude itself: the rotation
+/// `C` whose third row is `prev_down` is carried by the body rotation `Exp([φ×])`, then
+/// turned by the least body rotation that brings its third row onto `new_down` (the tilt
+/// filter's, after its own prediction and correction); returns the yaw of that rotation
+/// less the yaw of `C`, in (−π, π]. A turn about the vertical commutes with all of it, so
+/// the yaw of `C` itself is not needed (`C = Rz(ψ) Ry(θ) Rx(φ)`, computed with ψ = 0). No
+/// Euler rate is formed, so nothing is singular at pitch ±90° (where eq. 46's `1/cos θ`
+/// is), and a tilt correction does not turn the attitude about the vertical (with the yaw
+/// held, a roll change `δφ` turns it by `−sin θ δφ`). `None` if an input is not finite or
+/// a down vector is zero.
+pub fn yaw_increment<T: Real>(prev_down: &Vec3<T>, phi: &Vec3<T>, new_down: &Vec3<T>) -> Option<T> {
     let (n0, n1) = (prev_down.norm(), new_down.norm());
     if !(n0 > T::ZERO && n1 > T::ZERO && n0.is_finite() && n1.is_finite() && phi.is_finite()) {
         return None;
     }
     let d0 = prev_down.scale(T::ONE / n0);
     let d1 = new_down.scale(T::ONE / n1);
-    // C = Rz(ψ) Ry(θ) Rx(φ) from d0 = [−sin θ, cos θ sin φ, cos θ cos φ] and ψ
-    let ct = d0.0[1].hypot(d0.0[2]);
-    let st = -d0.0[0];
-    let (sf, cf) = if ct > T::ZERO {
-        (d0.0[1] / ct, d0.0[2] / ct)
-    } else {
-        (T::ZERO, T::ONE)
-    };
-    let (sy, cy) = yaw.sin_cos();
-    // the first two rows of C (the yaw needs only its first column at the end)
-    let r0 = Vec3([cy * ct, cy * st * sf - sy * cf, cy * st * cf + sy * sf]);
-    let r1 = Vec3([sy * ct, sy * st * sf + cy * cf, sy * st * cf - cy * sf]);
+    // carried third row r = Eᵀ d0 (the rows of C E are Eᵀ times those of C)
     let e = rotation_exp(phi);
-    let (r0, r1, r2) = (
-        e.transpose().mul_vec(&r0),
-        e.transpose().mul_vec(&r1),
-        e.transpose().mul_vec(&d0),
-    );
-    // the least rotation M with M d1 = d2 (d2 the carried third row): about d1 × d2
-    let axis = d1.cross(&r2);
-    let sin_a = axis.norm();
-    let cos_a = d1.dot(&r2);
-    // first column of C M: M e_x by Rodrigues (M = I + sin a [u×] + (1 − cos a) [u×]²)
-    let mx = if sin_a > T::ZERO {
-        let u = axis.scale(T::ONE / sin_a);
-        let ex = Vec3([T::ONE, T::ZERO, T::ZERO]);
-        let uxe = u.cross(&ex);
-        let uuxe = u.cross(&uxe);
-        ex + uxe.scale(sin_a) + uuxe.scale(T::ONE - cos_a)
+    let r = e.transpose().mul_vec(&d0);
+    // the least rotation M with M d1 = r, about a = d1 × r (|a| = sin α, d1·r = cos α):
+    // its first column M e_x = (cos α, a_z, −a_y) + a a_x/(1 + cos α)
+    let a = d1.cross(&r);
+    let k = T::ONE + d1.dot(&r);
+    if !(k > T::ZERO) {
+        return None;
+    }
+    let kx = a.0[0] / k;
+    let mx = Vec3([
+        k - T::ONE + a.0[0] * kx,
+        a.0[2] + a.0[1] * kx,
+        a.0[2] * kx - a.0[1],
+    ]);
+    // the yaw of C E M with C = Ry(θ) Rx(φ): rows (cos θ, sin θ sin φ, sin θ cos φ) and
+    // (0, cos φ, −sin φ) of C dotted with E M e_x, from d0 = [−sin θ, cos θ sin φ, cos θ cos φ]
+    let w = e.mul_vec(&mx);
+    let ct = (d0.0[1] * d0.0[1] + d0.0[2] * d0.0[2]).sqrt();
+    let (x, y) = if ct > T::ZERO {
+        let ic = T::ONE / ct;
+        let (sf, cf) = (d0.0[1] * ic, d0.0[2] * ic);
+        let st = -d0.0[0];
+        (
+            ct * w.0[0] + st * (sf * w.0[1] + cf * w.0[2]),
+            cf * w.0[1] - sf * w.0[2],
+        )
     } else {
-        Vec3([T::ONE, T::ZERO, T::ZERO])
+        // at the vertical itself: φ = 0
+        (-d0.0[0] * w.0[2], w.0[1])
     };
-    let c00 = r0.dot(&mx);
-    let c10 = r1.dot(&mx);
-    let out = c10.atan2(c00);
+    // one step turns the yaw by little (|ω|Δt): atan(z) = z − z³/3 + z⁵/5 − z⁷/7 for
+    // |z| ≤ 1/20 leaves less than z⁹/9 < 3e−13 rad; atan2 for the rest (the pass through
+    // pitch ±90° turns the yaw by up to π in one step)
+    let out = if x > T::ZERO && y.abs() <= T::from_f64(ATAN_SERIES_MAX) * x {
+        let z = y / x;
+        let z2 = z * z;
+        z * (T::ONE
+            - z2 * (T::from_f64(1.0 / 3.0)
+                - z2 * (T::from_f64(1.0 / 5.0) - z2 * T::from_f64(1.0 / 7.0))))
+    } else {
+        y.atan2(x)
+    };
     out.is_finite().then_some(out)
 }
+
+/// Largest `|y/x|` for which [`yaw_increment`] takes the arctangent's series.
+const ATAN_SERIES_MAX: f64 = 0.05;
 
 /// ZYX Euler angles `(roll, pitch, yaw)` of a rotation matrix.
 pub fn euler_from_dcm<T: Real>(c: &Mat3<T>) -> (T, T, T) {
@@ -652,7 +661,7 @@ mod tests {
     // axis (a tilt correction), THEN the yaw is that of the turned attitude, whose rotation
     // about the vertical is the same
     #[test]
-    fn yaw_after_rotation_follows_the_attitude_to_the_vertical() {
+    fn yaw_increment_follows_the_attitude_to_the_vertical() {
         let phi = v(0.012, -0.021, 0.034);
         let e = rotation_exp(&phi);
         for (roll, pitch, yaw) in [
@@ -665,8 +674,8 @@ mod tests {
             let d0 = c.row(2);
             let carried = c.mul_mat(&e);
             let (_, _, want) = euler_from_dcm(&carried);
-            let got =
-                yaw_after_rotation(&d0, yaw.to_radians(), &phi, &carried.row(2)).expect("finite");
+            let inc = yaw_increment(&d0, &phi, &carried.row(2)).expect("finite");
+            let got = yaw.to_radians() + inc;
             assert!(
                 wrap_pi(got - want).abs() < 1e-9,
                 "{roll} {pitch}: {got} {want}"
@@ -675,14 +684,14 @@ mod tests {
             let turn = rotation_exp(&v(0.6, 0.8, 0.0).scale(0.5f64.to_radians()));
             let corrected = turn.mul_mat(&carried);
             let (_, _, want) = euler_from_dcm(&corrected);
-            let got =
-                yaw_after_rotation(&d0, yaw.to_radians(), &phi, &corrected.row(2)).expect("finite");
+            let inc = yaw_increment(&d0, &phi, &corrected.row(2)).expect("finite");
+            let got = yaw.to_radians() + inc;
             assert!(
                 wrap_pi(got - want).abs() < 1e-7,
                 "{roll} {pitch}: {got} {want}"
             );
         }
-        assert!(yaw_after_rotation(&v(0.0, 0.0, 0.0), 0.0, &phi, &v(0.0, 0.0, 1.0)).is_none());
+        assert!(yaw_increment(&v(0.0, 0.0, 0.0), &phi, &v(0.0, 0.0, 1.0)).is_none());
     }
 
     fn v(a: f64, b: f64, c: f64) -> Vec3<f64> {

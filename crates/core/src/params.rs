@@ -463,7 +463,7 @@ pub struct Params {
     /// Propagate the heading with the attitude itself instead of eq. 46's Euler rate: the
     /// rotation of the previous down vector and heading is carried by the gyro step, brought
     /// onto the tilt filter's new down vector by the least rotation, and its ZYX yaw taken
-    /// (extension, [`crate::math::yaw_after_rotation`]). Nothing is singular at pitch ±90°
+    /// (extension, [`crate::math::yaw_increment`]). Nothing is singular at pitch ±90°
     /// (eq. 46 divides by cos θ), and a tilt correction no longer turns the attitude about
     /// the vertical (with ψ held, a roll change δφ turns it by −sin θ δφ). Default true
     /// (Paper false): `aerobatic` (loops, dives to −75°) as an aircraft, heading away from
