@@ -326,6 +326,32 @@ mod tests {
     /// round-off ~1e-16/h.
     const DIFF_TOL: f64 = 1e-6;
 
+    // GIVEN the aerobatic flight, WHEN sampled inside and between its manoeuvres, THEN the
+    // body rate is the attitude's derivative, the acceleration the velocity's, and the
+    // velocity 20 m/s along the body x axis
+    #[test]
+    fn aerobatic_flight_is_consistent() {
+        let crate::scenario::Motion::Rot(m) =
+            crate::scenario::motion(crate::Scenario::Aerobatic, 60.0, 9.80665, 1)
+        else {
+            panic!("aerobatic is a rotation motion");
+        };
+        assert!(m.is_flying());
+        for t in [
+            10.0, 31.0, 36.0, 55.0, 57.5, 67.5, 70.0, 82.0, 95.0, 116.0, 137.0, 171.0,
+        ] {
+            check_rates(|s| m.at(s), t);
+            let st = m.at(t);
+            for i in 0..3 {
+                assert!(
+                    (st.vel_ned_m_s[i] - 20.0 * st.c[i][0]).abs() < 1e-12,
+                    "t={t}"
+                );
+            }
+            assert!(st.moving);
+        }
+    }
+
     fn check_rates(at: impl Fn(f64) -> State, t: f64) {
         let h = 1e-5;
         let (a, b, c) = (at(t - h), at(t), at(t + h));
