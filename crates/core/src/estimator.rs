@@ -965,9 +965,26 @@ impl<T: Real> Estimator<T> {
     pub fn mount_yaw_rad(&self) -> (T, T) {
         self.aid.offset()
     }
-    /// Heading 1σ, rad (π before initialisation).
+    /// 1σ of the ZYX yaw [`Estimator::yaw_rad`], rad (π before initialisation): the heading
+    /// filter's σ (the attitude's rotation about the vertical) and the roll's through
+    /// `δψ = ε_D + sin θ δφ`, `σ² = P_ψ + sin²θ σ_φ²`. Near pitch ±90° the roll, and with it
+    /// the ZYX yaw, is ill-defined and this σ says so; [`Flags::HEADING_VALID`] says whether
+    /// the rotation about the vertical is known (the heading filter's σ alone).
     pub fn yaw_sigma_rad(&self) -> T {
-        self.heading.sigma()
+        let s = self.heading.sigma();
+        let d = self.tilt.down();
+        let n2 = d.norm_sq();
+        if !(n2 > T::ZERO) {
+            return s;
+        }
+        let s2_theta = d.0[0] * d.0[0] / n2;
+        let (_, (sr, _)) = self.roll_pitch_with_sigma_rad();
+        let v = s * s + s2_theta * sr * sr;
+        if v.is_finite() {
+            v.sqrt()
+        } else {
+            s
+        }
     }
     /// Hamilton quaternion `[w, x, y, z]` of the sensor→NED rotation.
     pub fn quaternion(&self) -> [T; 4] {
