@@ -46,6 +46,9 @@ fn turn_accel<T: Real>(v: &Vec3<T>, yaw_rate: T, age: T) -> Vec3<T> {
     Vec3::new(-yaw_rate * ve, yaw_rate * vn, T::ZERO)
 }
 
+/// Slack `m` of the turn term's rate check against the gyro, rad/s (1.1 °/s: noise, bias).
+const TURN_RATE_MARGIN_RAD_S: f64 = 0.02;
+
 /// Fixes averaged by the power estimate of [`UnturnedAccel`] (5 s at 5 Hz).
 const UNTURNED_POWER_FIXES: u32 = 25;
 
@@ -465,17 +468,22 @@ impl<T: Real> Estimator<T> {
         let latency = p.gnss_latency_s;
         let turn_age_ok =
             |tv: f64| (0.0..=GNSS_ACCEL_MAX_AGE_S + latency).contains(&(t_s - tv + latency));
+        // A body-fixed velocity turns no faster than the body: a heading rate beyond twice
+        // the gyro's (`ψ̇² > 4|ω̂|² + m²`, no square root) is the ZYX yaw flipping through
+        // pitch ±90° (by π in one step), not a turn, and the turn term is left out for
+        // that step
+        let yaw_rate = self.heading.state().yaw_rate_rad_s;
+        let margin = T::from_f64(TURN_RATE_MARGIN_RAD_S);
+        let turning =
+            yaw_rate * yaw_rate <= T::from_f64(4.0) * (w_step - b_prev).norm_sq() + margin * margin;
         let y_tilt = match self.gnss_accel {
             Some((_, an)) if compensated => {
                 let an = match self.gnss_prev {
                     // the velocity is that of `gnss_latency_s` before its stamp: turned
                     // over that age too
-                    Some((tv, v)) if p.gnss_accel_turn_rate && turn_age_ok(tv) => {
-                        turn_accel(
-                            &v,
-                            self.heading.state().yaw_rate_rad_s,
-                            T::from_f64(t_s - tv + p.gnss_latency_s),
-                        ) + self.gnss_unturned.accel_m_s2
+                    Some((tv, v)) if p.gnss_accel_turn_rate && turn_age_ok(tv) && turning => {
+                        turn_accel(&v, yaw_rate, T::from_f64(t_s - tv + p.gnss_latency_s))
+                            + self.gnss_unturned.accel_m_s2
                     }
                     _ => an,
                 };

@@ -467,7 +467,7 @@ pub struct Params {
     /// (eq. 46 divides by cos θ), and a tilt correction no longer turns the attitude about
     /// the vertical (with ψ held, a roll change δφ turns it by −sin θ δφ). Default true
     /// (Paper false): `aerobatic` (loops, dives to −75°) as an aircraft, heading away from
-    /// the vertical 10.2/9.7/5.0° → 0.33/0.29/2.23° (seeds 1–3); S2, V and road within
+    /// the vertical 10.2/9.7/5.0° → 0.19/0.23/0.36° (seeds 1–3); S2, V and road within
     /// 0.001°, `ship` within 0.006° (docs/extensions.md).
     pub heading_attitude_propagation: bool,
     /// Course innovations beyond their predicted variance `P_ψ + R_ψ` raise `R_ψ` by that

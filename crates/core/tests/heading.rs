@@ -540,11 +540,11 @@ fn the_heading_survives_loops_and_dives() {
                 ..air
             },
         );
-        // THEN away from the vertical the heading is within 2.5° RMS and never 20° off
-        // (measured 0.33, 0.29, 2.23°; largest 3.2, 2.1, 8.6°), and better than eq. 46's
+        // THEN away from the vertical the heading is within 1° RMS and 5° at most
+        // (measured 0.19, 0.23, 0.36°; largest 0.5, 0.7, 1.3°), and better than eq. 46's
         // Euler rate, which a loop's pass through pitch ±90° throws off (10.2, 9.7, 5.0°;
         // largest 178, 174, 106°)
-        assert!(rms < 2.5 && max < 20.0, "seed {seed}: {rms} {max}");
+        assert!(rms < 1.0 && max < 5.0, "seed {seed}: {rms} {max}");
         assert!(
             rms < 0.5 * rms46 && max46 > 20.0,
             "seed {seed}: {rms} vs {rms46}"
