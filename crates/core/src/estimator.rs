@@ -973,7 +973,7 @@ impl<T: Real> Estimator<T> {
     pub fn mount_yaw_rad(&self) -> (T, T) {
         self.aid.offset()
     }
-    /// 1σ of the ZYX yaw [`Estimator::yaw_rad`], rad (π before initialisation): the heading
+    /// 1σ of the ZYX yaw [`Estimator::yaw_rad`], rad (π before initialisation, at most π): the heading
     /// filter's σ (the attitude's rotation about the vertical) and the roll's through
     /// `δψ = ε_D + sin θ δφ`, `σ² = P_ψ + sin²θ σ_φ²`. Near pitch ±90° the roll, and with it
     /// the ZYX yaw, is ill-defined and this σ says so; [`Flags::HEADING_VALID`] says whether
@@ -982,12 +982,13 @@ impl<T: Real> Estimator<T> {
         let s = self.heading.sigma();
         let d = self.tilt.down();
         let n2 = d.norm_sq();
-        if !(n2 > T::ZERO) {
+        if !(self.heading.state().initialised && n2 > T::ZERO) {
             return s;
         }
         let s2_theta = d.0[0] * d.0[0] / n2;
         let (_, (sr, _)) = self.roll_pitch_with_sigma_rad();
-        let v = s * s + s2_theta * sr * sr;
+        // no angle is less known than a σ of π
+        let v = (s * s + s2_theta * sr * sr).min(T::PI * T::PI);
         if v.is_finite() {
             v.sqrt()
         } else {
