@@ -209,7 +209,7 @@ impl Scenario {
     /// True where the gyro outputs the mean rate over each sample interval, as a digital
     /// MEMS gyro does (its decimation filter averages the rate between output samples):
     /// the scenarios added for held-out motion and faults (ship, road, shock, gap-turn,
-    /// spin-start, tumble). S2, S1 and the vehicle scenario keep SCENARIO.md's
+    /// spin-start, tumble, aerobatic). S2, S1 and the vehicle scenario keep SCENARIO.md's
     /// instantaneous samples.
     #[must_use]
     pub fn gyro_interval_mean(&self) -> bool {
