@@ -374,18 +374,9 @@ pub fn check_covariance<T: Real>(
     Ok(())
 }
 
-/// Every invariant of the estimator's outputs.
-///
-/// `bounded`: every input so far was physically bounded (|value| ≤ 1e4, no subnormal),
-/// so the sigmas must be positive, not merely non-negative (an absurd GNSS speed such as
-/// 1e300 m/s makes the course noise `(σ_v/v_h)²` zero, and the heading variance with it).
+/// No NaN anywhere in the estimator's state (every filter, window and buffer).
 #[allow(clippy::eq_op)] // `st != st`: a NaN anywhere in the state
-pub fn check_outputs<T: Real>(
-    est: &Estimator<T>,
-    tol: Tolerance,
-    bounded: bool,
-) -> Result<(), String> {
-    let p = est.params();
+pub fn check_state<T: Real>(est: &Estimator<T>) -> Result<(), String> {
     let st = est.state();
     if st != st {
         let text = std::format!("{st:?}");
@@ -395,6 +386,30 @@ pub fn check_outputs<T: Real>(
             text.get(at..).unwrap_or("")
         ));
     }
+    Ok(())
+}
+
+/// Every invariant of the estimator: [`check_state`] and [`check_readouts`].
+pub fn check_outputs<T: Real>(
+    est: &Estimator<T>,
+    tol: Tolerance,
+    bounded: bool,
+) -> Result<(), String> {
+    check_state(est)?;
+    check_readouts(est, tol, bounded)
+}
+
+/// Every invariant of the estimator's outputs.
+///
+/// `bounded`: every input so far was physically bounded (|value| ≤ 1e4, no subnormal),
+/// so the sigmas must be positive, not merely non-negative (an absurd GNSS speed such as
+/// 1e300 m/s makes the course noise `(σ_v/v_h)²` zero, and the heading variance with it).
+pub fn check_readouts<T: Real>(
+    est: &Estimator<T>,
+    tol: Tolerance,
+    bounded: bool,
+) -> Result<(), String> {
+    let p = est.params();
     let scalars = [
         ("roll", est.roll_rad()),
         ("pitch", est.pitch_rad()),
@@ -451,6 +466,13 @@ pub fn check_outputs<T: Real>(
 }
 
 const TRACE: bool = false;
+
+/// [`run`] scans the whole state for a NaN ([`check_state`]) after every this many calls
+/// and at the end, and checks the outputs ([`check_readouts`]) after every call. The scan
+/// compares the whole state (several kB, with its buffers) with itself; done after every
+/// call it took about half of the fuzzer's time. What the stride can miss is a NaN that
+/// appears in the state and is overwritten within 8 calls without reaching any output.
+const STATE_CHECK_STRIDE: u64 = 8;
 
 /// What [`run`] did.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -573,8 +595,11 @@ pub fn run<T: Real>(data: &[u8]) -> Result<Option<Summary>, String> {
                         return Err("a skipped sample was not counted".into());
                     }
                 }
-                check_outputs(&est, tol, bounded.get())
+                check_readouts(&est, tol, bounded.get())
                     .map_err(|e| format!("after IMU sample {}: {e}", s.imu))?;
+                if (s.imu + s.gnss) % STATE_CHECK_STRIDE == 0 {
+                    check_state(&est).map_err(|e| format!("after IMU sample {}: {e}", s.imu))?;
+                }
             }
         } else {
             let v = [0; 3].map(|_| note(value(bytes.i16(), scale & 7)));
@@ -583,8 +608,11 @@ pub fn run<T: Real>(data: &[u8]) -> Result<Option<Summary>, String> {
                 std::eprintln!("gnss t={t:e} v={v:?} -> {_o:?}");
             }
             s.gnss += 1;
-            check_outputs(&est, tol, bounded.get())
+            check_readouts(&est, tol, bounded.get())
                 .map_err(|e| format!("after GNSS fix {}: {e}", s.gnss))?;
+            if (s.imu + s.gnss) % STATE_CHECK_STRIDE == 0 {
+                check_state(&est).map_err(|e| format!("after GNSS fix {}: {e}", s.gnss))?;
+            }
         }
         let c = est.counters();
         if c.imu_used + c.skipped() != s.imu {
@@ -602,6 +630,7 @@ pub fn run<T: Real>(data: &[u8]) -> Result<Option<Summary>, String> {
             ));
         }
     }
+    check_state(&est).map_err(|e| format!("at the end: {e}"))?;
     s.imu_used = est.counters().imu_used;
     Ok(Some(s))
 }
