@@ -191,7 +191,7 @@ enum StateOf {
 const STATE_TAG: &[u8; 4] = b"CAST";
 /// Bump on any change of `State<T>` or of a type inside it (the layout check below is a
 /// second line that catches most such changes by itself, not all).
-const STATE_FORMAT_VERSION: u8 = 7;
+const STATE_FORMAT_VERSION: u8 = 8;
 const STATE_HEADER_LEN: usize = STATE_TAG.len() + 1 + 1 + 4;
 
 fn precision_name(size: u8) -> &'static str {

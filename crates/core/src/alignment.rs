@@ -70,6 +70,11 @@ pub struct AlignmentState<T> {
     pub pairs: u32,
     /// Windows opened since the alignment was last cleared (1: the window is the first).
     pub windows: u32,
+    /// Mean specific force over about the last `gnss_latency_s`, carried to the present
+    /// sensor frame, m/s² (kept only with a latency; see [`MotionAlignment::imu_step`]).
+    pub recent_force_m_s2: Vec3<T>,
+    /// `recent_force_m_s2` holds a reading (it starts at the first one).
+    pub recent_force_set: bool,
 }
 
 impl<T: Real> AlignmentState<T> {
@@ -88,6 +93,8 @@ impl<T: Real> AlignmentState<T> {
             alpha_sq: T::ZERO,
             pairs: 0,
             windows: 0,
+            recent_force_m_s2: Vec3::zero(),
+            recent_force_set: false,
         }
     }
 }
@@ -158,26 +165,61 @@ impl<T: Real> MotionAlignment<T> {
 
     /// One IMU step: the bias-corrected rate `w` (rad/s) over `dt` (s) carries the sums
     /// into the new sensor frame, and the specific force `f` (m/s², FRD) is integrated.
-    pub fn imu_step(&mut self, w: &Vec3<T>, dt: T, f: &Vec3<T>) {
+    ///
+    /// With a GNSS latency `latency` (s) a fix's velocity is that of `latency` before it
+    /// arrives, and its pair must end there too: the force of the last `latency`, `∫ f dt`
+    /// over it carried to the present, is taken as `latency · m`, `m` the mean of `f` with
+    /// the time constant `latency/2` (the boxcar's mean age; exact for a force steady in the
+    /// sensor frame, as a turn's or a loop's is), carried by the gyro as the sums are.
+    pub fn imu_step(&mut self, w: &Vec3<T>, dt: T, f: &Vec3<T>, latency: T) {
         let s = &mut self.state;
-        if !s.active {
+        let lagged = latency > T::ZERO;
+        if !s.active && !lagged {
             return;
         }
         // a vector of the previous frame in the present one: `Φ v`, `Φ = exp(−[ω Δt ×])`
         let phi = rotation_exp(&w.scale(-dt));
+        if lagged {
+            let m = phi.mul_vec(&s.recent_force_m_s2);
+            // the first reading starts the mean (a steady force, until more are read); a
+            // window opened before it (at the first fix, with the first reading) starts
+            // with this reading's force over the latency
+            let b = if s.recent_force_set {
+                (T::TWO * dt / latency).min(T::ONE)
+            } else {
+                if s.active {
+                    s.force_int_m_s += f.scale(latency);
+                }
+                T::ONE
+            };
+            s.recent_force_m_s2 = m + (*f - m).scale(b);
+            s.recent_force_set = true;
+        }
+        if !s.active {
+            return;
+        }
         s.force_int_m_s = phi.mul_vec(&s.force_int_m_s) + f.scale(dt);
         // the columns of B are sensor-frame vectors: B Φᵀ
         s.b = s.b.mul_mat(&phi.transpose());
     }
 
-    /// A GNSS fix `(t_s, v)` (NED, m/s): it opens a window or adds its pair (the
-    /// velocity change and the force integrated since the window's first fix), and
-    /// returns the fit when it is good enough to apply (the window then closes).
-    pub fn on_fix(&mut self, t_s: f64, v: &Vec3<T>, n: &FitNoise<T>) -> Option<Alignment<T>> {
+    /// A GNSS fix `(t_s, v)` (NED, m/s), `t_s` the time its velocity is of (its stamp
+    /// less the latency `latency`, s): it opens a window or adds its pair (the velocity
+    /// change and the force integrated between the two velocities' times), and returns the
+    /// fit when it is good enough to apply (the window then closes).
+    pub fn on_fix(
+        &mut self,
+        t_s: f64,
+        v: &Vec3<T>,
+        n: &FitNoise<T>,
+        latency: T,
+    ) -> Option<Alignment<T>> {
         let s = &mut self.state;
+        // the force since the velocity's time, not yet in the velocity (imu_step)
+        let lag = s.recent_force_m_s2.scale(latency);
         if !s.active || !(t_s - s.fix_t_s <= ALIGN_MAX_FIX_GAP_S) || t_s - s.t0_s > ALIGN_MAX_SPAN_S
         {
-            self.open(t_s, v);
+            self.open(t_s, v, lag);
             return None;
         }
         if !(t_s > s.fix_t_s) {
@@ -187,7 +229,7 @@ impl<T: Real> MotionAlignment<T> {
         let span_s = t_s - s.t0_s;
         // β = v − v₀ − g e₃ (t − t₀), α = ∫ f dt over the same span, C α = β
         let beta = (*v - s.fix_vel_m_s) - Vec3::e3().scale(n.g * T::from_f64(span_s));
-        let alpha = s.force_int_m_s;
+        let alpha = s.force_int_m_s - lag;
         s.b = s.b + beta.outer(&alpha);
         s.beta_outer = s.beta_outer + beta.outer(&beta);
         let (bb, aa) = (beta.norm_sq(), alpha.norm_sq());
@@ -203,18 +245,23 @@ impl<T: Real> MotionAlignment<T> {
         let fit = self.fit(n, T::from_f64(span_s), early);
         if fit.is_none() && !self.state.active {
             // inconsistent: start again from this fix
-            self.open(t_s, v);
+            self.open(t_s, v, lag);
         }
         fit
     }
 
-    fn open(&mut self, t_s: f64, v: &Vec3<T>) {
+    /// Open a window at the fix `(t_s, v)`; its integral starts with the force `lag` of
+    /// the latency, integrated since the velocity's time.
+    fn open(&mut self, t_s: f64, v: &Vec3<T>, lag: Vec3<T>) {
         self.state = AlignmentState {
             active: true,
             windows: self.state.windows.saturating_add(1),
             t0_s: t_s,
             fix_t_s: t_s,
             fix_vel_m_s: *v,
+            force_int_m_s: lag,
+            recent_force_m_s2: self.state.recent_force_m_s2,
+            recent_force_set: self.state.recent_force_set,
             ..AlignmentState::closed()
         };
     }
@@ -431,16 +478,16 @@ mod tests {
             let mut v = Vec3([1.0, 0.0, 0.0]);
             let mut out = None;
             let mut early = None;
-            a.on_fix(0.0, &v, &noise());
+            a.on_fix(0.0, &v, &noise(), 0.0);
             for k in 1..=600 {
                 let t = k as f64 * dt;
                 let acc_ned = Vec3([(0.7 * t).cos(), (0.7 * t).sin(), 0.2 * (1.3 * t).sin()]);
                 v += acc_ned.scale(dt);
                 // specific force in the sensor frame: Cᵀ (a − g e₃)
                 let f = c.transpose().mul_vec(&(acc_ned - Vec3::e3().scale(g)));
-                a.imu_step(&Vec3::zero(), dt, &f);
+                a.imu_step(&Vec3::zero(), dt, &f, 0.0);
                 if k % 20 == 0 {
-                    match a.on_fix(t, &v, &noise()) {
+                    match a.on_fix(t, &v, &noise(), 0.0) {
                         Some(fit) if fit.tilt_only => {
                             assert!(t < ALIGN_MIN_SPAN_S, "{t}");
                             // each early fit of the window supersedes the last
@@ -489,11 +536,11 @@ mod tests {
         let mut a = MotionAlignment::<f64>::default();
         let f = c.transpose().mul_vec(&Vec3([0.0, 0.0, -9.80665]));
         let v = Vec3::zero();
-        a.on_fix(0.0, &v, &noise());
+        a.on_fix(0.0, &v, &noise(), 0.0);
         for k in 1..=1000 {
-            a.imu_step(&Vec3::zero(), 0.01, &f);
+            a.imu_step(&Vec3::zero(), 0.01, &f, 0.0);
             if k % 20 == 0 {
-                assert!(a.on_fix(k as f64 * 0.01, &v, &noise()).is_none());
+                assert!(a.on_fix(k as f64 * 0.01, &v, &noise(), 0.0).is_none());
             }
         }
     }
@@ -513,12 +560,74 @@ mod tests {
         };
         for k in 0..=1000 {
             if k > 0 {
-                a.imu_step(&Vec3::zero(), 0.01, &f);
+                a.imu_step(&Vec3::zero(), 0.01, &f, 0.0);
             }
             if k % 20 == 0 {
                 let v = Vec3([3.0 * next(), 3.0 * next(), 0.0]);
-                assert!(a.on_fix(k as f64 * 0.01, &v, &noise()).is_none(), "{k}");
+                assert!(
+                    a.on_fix(k as f64 * 0.01, &v, &noise(), 0.0).is_none(),
+                    "{k}"
+                );
             }
         }
+    }
+
+    /// The attitude error (deg) of the first whole-attitude fit of a steady banked turn
+    /// (45° of bank, 20 °/s at 20 m/s: 7 m/s² towards the turn's centre, steady in the
+    /// sensor frame) from 5 Hz fixes that report the velocity of `lag` s before their
+    /// stamp, the alignment told the latency `told` s.
+    fn banked_turn_fit_error_deg(lag: f64, told: f64) -> f64 {
+        let (omega, speed, g, dt) = (20f64.to_radians(), 20.0, 9.80665, 0.005);
+        let c0 = dcm_from_euler(45f64.to_radians(), 0.0, 30f64.to_radians());
+        let attitude =
+            |t: f64| crate::math::rotation_exp(&Vec3([0.0, 0.0, omega * t])).mul_mat(&c0);
+        let vel = |t: f64| {
+            let chi = 30f64.to_radians() + omega * t;
+            Vec3([speed * chi.cos(), speed * chi.sin(), 0.0])
+        };
+        // the sensor turns with the body: a steady rate and specific force in its frame
+        let w = c0.transpose().mul_vec(&Vec3([0.0, 0.0, omega]));
+        let accel0 = Vec3([
+            -omega * speed * 30f64.to_radians().sin(),
+            omega * speed * 30f64.to_radians().cos(),
+            0.0,
+        ]);
+        let f = c0.transpose().mul_vec(&(accel0 - Vec3::e3().scale(g)));
+        let mut a = MotionAlignment::<f64>::default();
+        for k in 1..=2000 {
+            let t = k as f64 * dt;
+            a.imu_step(&w, dt, &f, told);
+            // fixes from t = 1 s (the force's mean has settled), every 0.2 s
+            if k >= 200 && k % 40 == 0 {
+                if let Some(fit) = a.on_fix(t - told, &vel(t - lag), &noise(), told) {
+                    if fit.tilt_only {
+                        continue;
+                    }
+                    let d = fit.dcm.transpose().mul_mat(&attitude(t));
+                    return ((d.trace() - 1.0) / 2.0)
+                        .clamp(-1.0, 1.0)
+                        .acos()
+                        .to_degrees();
+                }
+            }
+        }
+        f64::INFINITY
+    }
+
+    // GIVEN a steady banked turn and fixes whose velocity is 0.3 s older than their stamp
+    // (a receiver's latency), WHEN the alignment is told the latency, THEN its fit is
+    // within 0.15°; told none, the pairs' force ends 0.3 s after their velocity (2 m/s of
+    // the turn's acceleration) and the fit is degrees off, or fails its χ² test
+    #[test]
+    fn fit_takes_the_gnss_latency() {
+        let none = banked_turn_fit_error_deg(0.0, 0.0);
+        let told = banked_turn_fit_error_deg(0.3, 0.3);
+        let untold = banked_turn_fit_error_deg(0.3, 0.0);
+        extern crate std;
+        std::eprintln!("no latency {none}°, told {told}°, untold {untold}°");
+        // (0.05° with no latency: the half step, 20 °/s × 2.5 ms, of the rectangle rule)
+        assert!(none < 0.1, "{none}");
+        assert!(told < 0.15, "{told}");
+        assert!(untold > 1.0, "{untold}");
     }
 }

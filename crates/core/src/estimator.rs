@@ -653,9 +653,10 @@ impl<T: Real> Estimator<T> {
         // (alignment.rs); a rest holds no horizontal acceleration and anchors the tilt
         if self.rest.at_rest() {
             self.align.clear();
-        } else if !gap && !gyro_saturated && !accel_saturated {
+        } else if !gap && !gyro_saturated && !accel_saturated && self.aligning() {
             let w_hat = w_step - self.gyro_bias.bias();
-            self.align.imu_step(&w_hat, dt, &acc);
+            let latency = T::from_f64(p.gnss_latency_s);
+            self.align.imu_step(&w_hat, dt, &acc, latency);
         }
         // 7. filter 3 predict with ω̂' = ω_G,k−1 − b̂_k and φ_{k−1}, θ_{k−1} (eq. 46)
         if !gap {
@@ -694,11 +695,17 @@ impl<T: Real> Estimator<T> {
         flags
     }
 
+    /// Whether the in-motion alignment may set the attitude: on, and the tilt lost and
+    /// not aligned since (its window integrates only then; a fix clears it otherwise).
+    fn aligning(&self) -> bool {
+        self.params.motion_alignment && self.tilt_lost && !self.aligned
+    }
+
     /// The in-motion alignment's fix (alignment.rs): while the tilt is lost (not anchored
     /// by a rest) and not aligned since, add the fix's interval and apply a fit that is
     /// good enough: roll and pitch, and the heading unless it is surer already and agrees.
     fn motion_align(&mut self, t_s: f64, v: &Vec3<T>, flags: &mut Flags) {
-        if !self.params.motion_alignment || !self.tilt_lost || self.aligned {
+        if !self.aligning() {
             self.align.clear();
             return;
         }
@@ -711,9 +718,10 @@ impl<T: Real> Estimator<T> {
             g: c.g,
         };
         // the fix's velocity is that of `gnss_latency_s` before its stamp
+        let latency = self.params.gnss_latency_s;
         let Some(fit) = self
             .align
-            .on_fix(t_s - self.params.gnss_latency_s, v, &noise)
+            .on_fix(t_s - latency, v, &noise, T::from_f64(latency))
         else {
             return;
         };
