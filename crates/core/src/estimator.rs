@@ -987,6 +987,17 @@ impl<T: Real> Estimator<T> {
     /// the ZYX yaw, is ill-defined and this σ says so; [`Flags::HEADING_VALID`] says whether
     /// the rotation about the vertical is known (the heading filter's σ alone).
     pub fn yaw_sigma_rad(&self) -> T {
+        self.yaw_sigma_with(|| self.roll_pitch_with_sigma_rad().1 .0)
+    }
+    /// `((roll, pitch), (σ_roll, σ_pitch, σ_yaw))`, rad: [`Estimator::roll_pitch_with_sigma_rad`]
+    /// and [`Estimator::yaw_sigma_rad`] together, the roll σ formed once (an output row's).
+    pub fn roll_pitch_with_sigmas_rad(&self) -> ((T, T), (T, T, T)) {
+        let (angles, (sr, sp)) = self.roll_pitch_with_sigma_rad();
+        (angles, (sr, sp, self.yaw_sigma_with(|| sr)))
+    }
+    /// [`Estimator::yaw_sigma_rad`] with the roll σ from `roll_sigma` (called only once the
+    /// heading is initialised).
+    fn yaw_sigma_with(&self, roll_sigma: impl FnOnce() -> T) -> T {
         let s = self.heading.sigma();
         let d = self.tilt.down();
         let n2 = d.norm_sq();
@@ -994,7 +1005,7 @@ impl<T: Real> Estimator<T> {
             return s;
         }
         let s2_theta = d.0[0] * d.0[0] / n2;
-        let (_, (sr, _)) = self.roll_pitch_with_sigma_rad();
+        let sr = roll_sigma();
         // no angle is less known than a σ of π
         let v = (s * s + s2_theta * sr * sr).min(T::PI * T::PI);
         if v.is_finite() {

@@ -216,8 +216,8 @@ impl FilterRun {
                         break;
                     }
                 }
-                let (_, (sr, sp)) = c.est.roll_pitch_with_sigma_rad();
-                o.sigma_rpy_rad = Some([sr, sp, c.est.yaw_sigma_rad()]);
+                let (_, (sr, sp, sy)) = c.est.roll_pitch_with_sigmas_rad();
+                o.sigma_rpy_rad = Some([sr, sp, sy]);
                 let (m, sm) = c.est.mount_yaw_rad();
                 o.mount_yaw_rad = Some([m, sm]);
             }

@@ -484,11 +484,11 @@ pub fn estimate_samples(l: &Loaded, params: Params) -> Result<(Vec<EstSample>, V
             let f = e.flags();
             let down = e.down_sensor();
             // the angles of the down vector and their sigmas in one call
-            let ((roll_rad, pitch_rad), (sr, sp)) = e.roll_pitch_with_sigma_rad();
+            let ((roll_rad, pitch_rad), (sr, sp, sy)) = e.roll_pitch_with_sigmas_rad();
             heading_initialised.push(f.contains(Flags::HEADING_INITIALISED));
             let (m, sm) = e.mount_yaw_rad();
             extras.push(EstExtra {
-                sigma_rpy_rad: Some([sr, sp, e.yaw_sigma_rad()]),
+                sigma_rpy_rad: Some([sr, sp, sy]),
                 heading_valid: Some(f.contains(Flags::HEADING_VALID)),
                 mount_yaw_rad: Some(m),
                 mount_yaw_sigma_rad: Some(sm),

@@ -74,7 +74,7 @@ pub fn estimated_mount_yaw<T: Real>(est: &Estimator<T>) -> Option<[f64; 2]> {
 
 /// Every output of the estimator after the sample at `t_s`.
 pub fn snapshot<T: Real>(est: &Estimator<T>, t_s: f64) -> EstOut {
-    let ((roll, pitch), (sr, sp)) = est.roll_pitch_with_sigma_rad();
+    let ((roll, pitch), (sr, sp, sy)) = est.roll_pitch_with_sigmas_rad();
     let (mount_yaw, mount_yaw_sigma) = est.mount_yaw_rad();
     let f = |v: T| v.to_f64();
     let a3 = |a: [T; 3]| a.map(f);
@@ -85,7 +85,7 @@ pub fn snapshot<T: Real>(est: &Estimator<T>, t_s: f64) -> EstOut {
         yaw_rad: f(est.yaw_rad()),
         roll_sigma_rad: f(sr),
         pitch_sigma_rad: f(sp),
-        yaw_sigma_rad: f(est.yaw_sigma_rad()),
+        yaw_sigma_rad: f(sy),
         bias_rad_s: a3(est.gyro_bias_rad_s()),
         bias_sigma_rad_s: a3(est.gyro_bias_sigma_rad_s()),
         down_sensor: a3(est.down_sensor()),
