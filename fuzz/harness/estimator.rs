@@ -433,12 +433,19 @@ pub fn check_readouts<T: Real>(
     }
     check_covariance("tilt covariance", &est.tilt_covariance(), tol)?;
     check_covariance("gyro bias covariance", &est.gyro_bias_covariance(), tol)?;
-    let ((_, _), (sr, sp)) = est.roll_pitch_with_sigma_rad();
-    let sigmas = [
-        ("roll sigma", sr),
-        ("pitch sigma", sp),
-        ("yaw sigma", est.yaw_sigma_rad()),
-    ];
+    let ((roll, pitch), (sr, sp)) = est.roll_pitch_with_sigma_rad();
+    let sy = est.yaw_sigma_rad();
+    // the combined getter an output row uses gives the same numbers, bit for bit
+    let bits = |v: [T; 5]| v.map(|x| x.to_f64().to_bits());
+    let ((r2, p2), (sr2, sp2, sy2)) = est.roll_pitch_with_sigmas_rad();
+    if bits([r2, p2, sr2, sp2, sy2]) != bits([roll, pitch, sr, sp, sy]) {
+        return Err(format!(
+            "roll_pitch_with_sigmas_rad {:?} differs from the single getters {:?}",
+            [r2, p2, sr2, sp2, sy2],
+            [roll, pitch, sr, sp, sy]
+        ));
+    }
+    let sigmas = [("roll sigma", sr), ("pitch sigma", sp), ("yaw sigma", sy)];
     for (name, s) in sigmas {
         // Without normalisation (Paper) the down vector's length drifts and the
         // linearised sigma can collapse to 0; it must still be finite and not negative.
