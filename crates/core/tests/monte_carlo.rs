@@ -1,22 +1,25 @@
-//! Monte Carlo consistency (issue 11): 50 seeds of S2, the vehicle, road and ship scenarios;
-//! at every sample the NEES `(err/σ)²` of roll, pitch, (valid) heading and each gyro-bias
-//! axis is averaged over the seeds and compared with the two-sided 95 % band of χ²(N)/N,
-//! N = 50 runs (Bar-Shalom's N-run average NEES; [0.647, 1.428]). The NIS `ν²/S` of every
-//! heading measurement update (GNSS course or acceleration matching) is averaged over all
-//! updates of all seeds and compared with the 95 % band of χ²(M)/M for its M updates. Prints,
-//! per scenario and quantity, the time-averaged seed-averaged NEES and the fraction of samples
-//! inside the band, and the mean NIS with its band. Asserts that everything is finite and
-//! that the heading's NEES on S2 and the vehicle and each bias axis's on S2, the vehicle
-//! and road are inside the band; the other figures are reported. The filter is given the
-//! simulated sensor's own model (`told_params`: `common::params_for` and the floors as the
-//! simulator has them), and the gyro samples the mean rate over each interval, as a
+//! Monte Carlo consistency (issue 11): 50 seeds of S2, the vehicle, road and ship scenarios
+//! (the ship also declared a vessel, `platform = "marine"`); at every sample the NEES
+//! `(err/σ)²` of roll, pitch, (valid) heading and each gyro-bias axis is averaged over the
+//! seeds and compared with the two-sided 95 % band of χ²(N)/N, N = 50 runs (Bar-Shalom's
+//! N-run average NEES; [0.647, 1.428]). The NIS `ν²/S` of every heading measurement update
+//! (GNSS course or acceleration matching) is averaged over all updates of all seeds and
+//! compared with the 95 % band of χ²(M)/M for its M updates. Prints, per case and
+//! quantity, the time-averaged seed-averaged NEES and the fraction of samples inside the
+//! band, and the mean NIS with its band. Asserts that everything is finite and that inside
+//! the band are: roll and pitch on S2, the vehicle, road and the ship declared a vessel,
+//! the heading on S2 and the vehicle, and each bias axis on S2, the vehicle and road; the
+//! other figures are reported. The filter is given the simulated sensor's own model
+//! (`told_params`: `common::params_for` and the floors as the simulator has them), each
+//! seed's sensor draws the accelerometer bias the filter is told of
+//! ([`accel_bias_draw`]), and the gyro samples the mean rate over each interval, as a
 //! consistency test must.
 //!
 //! ```sh
 //! cargo test --release -p cascade-ahrs --test monte_carlo -- --ignored --nocapture
 //! ```
 
-use cascade_ahrs::{Estimator, Flags, GnssOutcome, Mode};
+use cascade_ahrs::{Estimator, Flags, GnssOutcome, Mode, Platform};
 use cascade_ahrs_sim::{simulate, Scenario, SimConfig};
 use std::f64::consts::PI;
 
@@ -53,20 +56,51 @@ fn chi2_mean_band(m: usize) -> (f64, f64) {
 /// heading σ with them through `heading_bias_consider`.
 fn told_params(run: &cascade_ahrs_sim::SimRun) -> cascade_ahrs::Params {
     let mut p = common::params_for(run, Mode::Recommended);
+    // the profile's accelerometer bias RMS and the σ of the seed's drawn residual, in
+    // quadrature (as `common::params_for` has it for the profile alone): what the sensor's
+    // specification says, not the bias this seed drew
+    let fixed = run.config.profile.sensor().accel_bias_m_s2;
+    p.accel_bias_sigma_m_s2 = (fixed.iter().map(|b| b * b).sum::<f64>() / 3.0
+        + SIM_RESIDUAL_M_S2 * SIM_RESIDUAL_M_S2)
+        .sqrt();
     p.bias_random_walk_rad_s_sqrt_s = run.config.sensor().gyro_bias_rw_rad_s_sqrt_s;
     p.rest_noise_floor_rad_s = 0.0;
     p.bias_noise_floor_m_s2 = SIM_RESIDUAL_M_S2;
     p
 }
 
-/// The simulated sensor's residual accelerometer error (`common::params_for`), m/s².
+/// The σ of the residual accelerometer bias the filter is told (`common::params_for`) and
+/// each seed's sensor draws ([`accel_bias_draw`]), m/s².
 const SIM_RESIDUAL_M_S2: f64 = 0.005;
+
+/// The residual accelerometer bias of one seed's sensor, N(0, SIM_RESIDUAL²) per axis
+/// (splitmix64 of the seed, Box–Muller), added to the profile's own. The filter is told
+/// an accelerometer bias of that σ (a consider term of roll and pitch); a consistency test
+/// draws the truth from what the filter is told, so every seed's sensor has one (without
+/// it the told σ has nothing to stand for, and roll and pitch came out 1.7–3.9×
+/// conservative on S2 and the vehicle).
+fn accel_bias_draw(seed: u64) -> [f64; 3] {
+    let mut x = seed.wrapping_mul(0x9E37_79B9_7F4A_7C15) ^ 0xACCE_1B1A_5000_0000;
+    let mut uniform = || {
+        x = x.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = x;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        z ^= z >> 31;
+        ((z >> 11) as f64 + 0.5) / (1u64 << 53) as f64
+    };
+    let mut normal = || {
+        let (u1, u2) = (uniform(), uniform());
+        (-2.0 * u1.ln()).sqrt() * (2.0 * PI * u2).cos()
+    };
+    [0; 3].map(|_| SIM_RESIDUAL_M_S2 * normal())
+}
 
 /// Per quantity: time mean of the seed-averaged NEES, fraction inside the band, samples.
 type NeesRow = (f64, f64, usize);
 
 /// Per quantity a [`NeesRow`], and `(mean NIS, updates)` of the heading updates.
-fn scenario_nees(sc: Scenario) -> ([NeesRow; 6], (f64, usize)) {
+fn scenario_nees(sc: Scenario, platform: Option<Platform>) -> ([NeesRow; 6], (f64, usize)) {
     // per sample: sum over seeds of NEES, and how many seeds contributed
     let mut sum: Vec<[f64; 6]> = Vec::new();
     let mut cnt: Vec<[u32; 6]> = Vec::new();
@@ -79,6 +113,12 @@ fn scenario_nees(sc: Scenario) -> ([NeesRow; 6], (f64, usize)) {
         // at S2's 9 °/s), a convention of the data that no σ is meant to carry.
         let mut config = SimConfig::new(sc, sc.default_profile(), seed);
         config.gyro_interval_mean = true;
+        let mut sensor = config.sensor();
+        let drawn = accel_bias_draw(seed);
+        for (b, d) in sensor.accel_bias_m_s2.iter_mut().zip(drawn) {
+            *b += d;
+        }
+        config.sensor_override = Some(sensor);
         let run = simulate(&config);
         if sum.is_empty() {
             sum = vec![[0.0; 6]; run.imu.len()];
@@ -87,7 +127,10 @@ fn scenario_nees(sc: Scenario) -> ([NeesRow; 6], (f64, usize)) {
         // the recommended parameters told the simulated sensor's own noise model (its noise
         // densities, g, its accelerometer bias RMS and the 0.005 m/s² residual): a
         // consistency test holds the filter to the noise it is told
-        let params = told_params(&run);
+        let mut params = told_params(&run);
+        if let Some(p) = platform {
+            params.platform = p;
+        }
         let mut est = Estimator::<f64>::new(params, run.dt_s).expect("sensor parameters");
         let mut gnss = run.gnss.iter().peekable();
         for (i, (imu, truth)) in run.imu.iter().zip(&run.truth).enumerate().take(sum.len()) {
@@ -161,41 +204,43 @@ fn scenario_nees(sc: Scenario) -> ([NeesRow; 6], (f64, usize)) {
 }
 
 #[test]
-#[ignore = "50 seeds × 4 scenarios (minutes); run with --ignored"]
+#[ignore = "50 seeds × 5 cases (minutes); run with --ignored"]
 fn monte_carlo_nees_against_the_95_percent_band() {
-    // what must stay inside the band (time mean): the heading on S2 and the vehicle
-    // (issue 11), and each gyro-bias axis on the cars; the rest is reported
-    let gated = |sc: Scenario, j: usize| match sc {
-        Scenario::S2 | Scenario::Vehicle => j >= 2,
-        Scenario::Road => j >= 3,
+    // What must stay inside the band (time mean), issue 11: roll and pitch on S2, the
+    // vehicle, road and the ship declared a vessel (the platform a user of a ship sets);
+    // the heading on S2 and the vehicle; each gyro-bias axis on the cars. The ship as a
+    // ground vehicle (the default platform) and the rest are reported.
+    let cases = [
+        ("s2", Scenario::S2, None),
+        ("vehicle", Scenario::Vehicle, None),
+        ("road", Scenario::Road, None),
+        ("ship", Scenario::Ship, None),
+        ("ship/mar", Scenario::Ship, Some(Platform::Marine)),
+    ];
+    let gated = |case: &str, j: usize| match case {
+        "s2" | "vehicle" => true,
+        "road" => j != 2,
+        "ship/mar" => j < 2,
         _ => false,
     };
     let mut outside = Vec::new();
-    for sc in [
-        Scenario::S2,
-        Scenario::Vehicle,
-        Scenario::Road,
-        Scenario::Ship,
-    ] {
-        let (r, (nis, m)) = scenario_nees(sc);
-        for (name, (mean, inside, n)) in NAMES.iter().zip(r) {
+    for (case, sc, platform) in cases {
+        let (r, (nis, m)) = scenario_nees(sc, platform);
+        for (j, (name, (mean, inside, n))) in NAMES.iter().zip(r).enumerate() {
             println!(
-                "{:8} {name:8} seed-averaged NEES {mean:7.3} (time mean), {:5.1} % of {n} samples inside [{:.3}, {:.3}]",
-                sc.name(),
+                "{case:8} {name:8} seed-averaged NEES {mean:7.3} (time mean), {:5.1} % of {n} samples inside [{:.3}, {:.3}]",
                 100.0 * inside,
                 BAND.0,
                 BAND.1
             );
             assert!(mean.is_finite());
-            let j = NAMES.iter().position(|n| n == name).unwrap_or(0);
-            if gated(sc, j) && !(BAND.0..=BAND.1).contains(&mean) {
-                outside.push(format!("{} {name} {mean:.3}", sc.name()));
+            if gated(case, j) && !(BAND.0..=BAND.1).contains(&mean) {
+                outside.push(format!("{case} {name} {mean:.3}"));
             }
         }
         let (lo, hi) = chi2_mean_band(m);
         println!(
-            "{:8} heading update NIS {nis:7.3} (mean of {m} updates, band [{lo:.3}, {hi:.3}])",
-            sc.name()
+            "{case:8} heading update NIS {nis:7.3} (mean of {m} updates, band [{lo:.3}, {hi:.3}])"
         );
         assert!(nis.is_finite());
     }
