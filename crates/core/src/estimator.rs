@@ -653,9 +653,14 @@ impl<T: Real> Estimator<T> {
         // (alignment.rs); a rest holds no horizontal acceleration and anchors the tilt
         if self.rest.at_rest() {
             self.align.clear();
-        } else if !gap && !gyro_saturated && !accel_saturated && self.aligning() {
+        } else if !gap && !gyro_saturated && !accel_saturated {
             let w_hat = w_step - self.gyro_bias.bias();
-            let latency = T::from_f64(p.gnss_latency_s);
+            // the mean force of the latency, only while an alignment may run
+            let latency = if p.gnss_latency_s > 0.0 && self.aligning() {
+                T::from_f64(p.gnss_latency_s)
+            } else {
+                T::ZERO
+            };
             self.align.imu_step(&w_hat, dt, &acc, latency);
         }
         // 7. filter 3 predict with ω̂' = ω_G,k−1 − b̂_k and φ_{k−1}, θ_{k−1} (eq. 46)
@@ -696,7 +701,7 @@ impl<T: Real> Estimator<T> {
     }
 
     /// Whether the in-motion alignment may set the attitude: on, and the tilt lost and
-    /// not aligned since (its window integrates only then; a fix clears it otherwise).
+    /// not aligned since (a fix clears its window otherwise).
     fn aligning(&self) -> bool {
         self.params.motion_alignment && self.tilt_lost && !self.aligned
     }
