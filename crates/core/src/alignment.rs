@@ -623,7 +623,6 @@ mod tests {
         let none = banked_turn_fit_error_deg(0.0, 0.0);
         let told = banked_turn_fit_error_deg(0.3, 0.3);
         let untold = banked_turn_fit_error_deg(0.3, 0.0);
-        extern crate std;
         std::eprintln!("no latency {none}°, told {told}°, untold {untold}°");
         // (0.05° with no latency: the half step, 20 °/s × 2.5 ms, of the rectangle rule)
         assert!(none < 0.1, "{none}");
