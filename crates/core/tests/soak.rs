@@ -163,3 +163,49 @@ fn soak_drive_ten_minutes_holds() {
     let h = soak::<f64>(1.0 / 6.0, 3);
     assert!(h[0].tilt_rms_deg() < 2.0, "{:?}", h[0]);
 }
+
+/// Attitude of the f32 estimator after `minutes` of the drive with every stamp (IMU and GNSS)
+/// moved by `offset_s`; `stamp` is applied to each moved stamp before it is given.
+fn f32_drive_at(offset_s: f64, minutes: f64, stamp: impl Fn(f64) -> f64) -> ([f64; 3], u64) {
+    let rate = 200.0;
+    let mut drive = Drive::new(5, rate);
+    let mut est = Estimator::<f32>::new(Params::default(), 1.0 / rate).expect("default parameters");
+    for _ in 0..(minutes * 60.0 * rate) as u64 {
+        let s = drive.next_sample();
+        let t = stamp(s.t_s + offset_s);
+        est.update_imu(t, s.gyr.map(|v| v as f32), s.acc.map(|v| v as f32));
+        if let Some(v) = s.gnss {
+            est.update_gnss(t, v.map(|v| v as f32));
+        }
+    }
+    let att = [est.roll_rad(), est.pitch_rad(), est.yaw_rad()].map(|a| f64::from(a).to_degrees());
+    (att, est.counters().skipped())
+}
+
+/// GIVEN the f32 estimator, whose time stamps are f64 seconds (docs/conventions.md: the step is
+/// differenced in f64 and only then narrowed), WHEN the same 5 minutes of driving are stamped
+/// 24 h and 30 days later, THEN both runs skip nothing and end on the same attitude (within
+/// 1e-5°): no precision is lost with the hours. Against the run stamped from 0 they differ by
+/// up to 0.01°, not more: the simulated fixes come exactly every 0.2 s, so the first half of a
+/// GNSS mean window (15 s, `t − fix0 ≥ half`) ends on a tie that the last bit of the stamps'
+/// difference decides; from about 1,000 s on it rounds the other way and the half ends one
+/// fix (0.2 s) earlier, which moves the pitch by 0.004° at once (seed 5, t = 67.8 s).
+/// Control: the same stamps narrowed to f32 (an ulp of 7.8 ms at 24 h, more than the 5 ms
+/// step) skip samples.
+#[test]
+fn f32_estimator_keeps_its_time_precision_after_a_day_and_a_month() {
+    let close =
+        |a: &[f64; 3], b: &[f64; 3], tol: f64| a.iter().zip(b).all(|(x, y)| (x - y).abs() < tol);
+    let (at_zero, skipped) = f32_drive_at(0.0, 5.0, |t| t);
+    assert_eq!(skipped, 0);
+    let (day, skipped_day) = f32_drive_at(86_400.0, 5.0, |t| t);
+    let (month, skipped_month) = f32_drive_at(30.0 * 86_400.0, 5.0, |t| t);
+    assert_eq!((skipped_day, skipped_month), (0, 0));
+    assert!(close(&day, &month, 1e-5), "{day:?} against {month:?}");
+    assert!(close(&at_zero, &day, 1e-2), "{at_zero:?} against {day:?}");
+    let (_, skipped) = f32_drive_at(86_400.0, 5.0, |t| f64::from(t as f32));
+    assert!(
+        skipped > 1000,
+        "f32 stamps went unnoticed ({skipped} samples skipped)"
+    );
+}
