@@ -37,8 +37,15 @@ pub fn run(src: &Source, params: Params, out: &Path) -> Result<()> {
             sigma.to_degrees()
         )
     });
+    // the fixes not used, by reason: a parked vehicle's fixes are below the speed gate
+    let why = s.gnss_rejections.describe();
+    let why = if why.is_empty() {
+        why
+    } else {
+        format!(": {why}")
+    };
     eprintln!(
-        "{} IMU samples ({} skipped, {} gaps), {} GNSS fixes used, {} rejected, {} bias updates{mount} -> {}",
+        "{} IMU samples ({} skipped, {} gaps), {} GNSS fixes used, {} not used{why}; {} bias updates{mount} -> {}",
         s.imu_samples,
         s.skipped,
         s.gaps,

@@ -211,6 +211,7 @@ fn run_reports_the_mount_yaw_of_a_car() {
         "σ {sigma}°"
     );
 
+    assert_rejections_add_up(&stderr);
     // the summary line: the same value, two decimals
     let summary = format!("mount yaw {m:.2}° ± {sigma:.2}° (1σ)");
     assert!(stderr.contains(&summary), "no `{summary}` in\n{stderr}");
@@ -248,6 +249,37 @@ fn run_without_gnss_reports_no_mount_yaw() {
     assert!(out.status.success(), "{stderr}");
     assert!(stderr.contains("bias updates -> "), "{stderr}");
     assert!(!stderr.contains("mount yaw"), "{stderr}");
+    assert!(
+        stderr.contains(" 0 GNSS fixes used, 0 not used; "),
+        "{stderr}"
+    );
+}
+
+/// The summary's `N not used: a reason, b reason; ` adds up: `a + b + … = N`.
+fn assert_rejections_add_up(stderr: &str) {
+    let line = stderr
+        .lines()
+        .find(|l| l.contains(" GNSS fixes used, "))
+        .unwrap_or_else(|| panic!("no summary line in\n{stderr}"));
+    let rest = line.split(" GNSS fixes used, ").nth(1).unwrap_or_default();
+    let (head, _) = rest.split_once(';').unwrap_or_else(|| panic!("{line}"));
+    let (n, reasons) = head
+        .split_once(" not used")
+        .unwrap_or_else(|| panic!("{line}"));
+    let n: u64 = n.parse().unwrap_or_else(|e| panic!("{e}: {line}"));
+    let sum: u64 = reasons
+        .trim_start_matches(": ")
+        .split(", ")
+        .filter(|r| !r.is_empty())
+        .map(|r| {
+            r.split(' ')
+                .next()
+                .and_then(|k| k.parse::<u64>().ok())
+                .unwrap_or_else(|| panic!("{r}: {line}"))
+        })
+        .sum();
+    assert_eq!(sum, n, "{line}");
+    assert!(n == 0 || !reasons.is_empty(), "{line}");
 }
 
 fn head_of(p: &Path) -> String {
