@@ -45,10 +45,11 @@ pub fn run(src: &Source, params: Params, out: &Path) -> Result<()> {
         format!(": {why}")
     };
     eprintln!(
-        "{} IMU samples ({} skipped, {} gaps), {} GNSS fixes used, {} not used{why}; {} bias updates{mount} -> {}",
+        "{} IMU samples ({} skipped, {} gaps over max_gap_s = {} s), {} GNSS fixes used, {} not used{why}; {} bias updates{mount} -> {}",
         s.imu_samples,
         s.skipped,
         s.gaps,
+        params.max_gap_s,
         s.gnss_used,
         s.gnss_rejected,
         s.bias_updates,
