@@ -55,7 +55,9 @@ pub struct ReplaySummary {
     pub gaps: u64,
     pub gnss_used: u64,
     pub gnss_rejected: u64,
-    /// The rejected fixes by reason (they add up to `gnss_rejected`).
+    /// The fixes of this replay that were rejected, by reason. The other totals are the
+    /// estimator's counters, from its creation: for an estimator that starts with the
+    /// replay, as in `run` and `eval`, these add up to `gnss_rejected`.
     pub gnss_rejections: GnssRejections,
     pub bias_updates: u64,
     /// The final mount yaw and its 1σ, rad, when the heading aid has estimated one
