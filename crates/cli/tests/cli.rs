@@ -253,6 +253,11 @@ fn run_without_gnss_reports_no_mount_yaw() {
         stderr.contains(" 0 GNSS fixes used, 0 not used; "),
         "{stderr}"
     );
+    // the summary's gaps are the estimator's (steps over `max_gap_s`), and it says so
+    assert!(
+        stderr.contains(" 0 gaps over max_gap_s = 0.25 s)"),
+        "{stderr}"
+    );
 }
 
 /// The summary's `N not used: a reason, b reason; ` adds up: `a + b + … = N`.
