@@ -916,10 +916,10 @@ enum Job {
 
 /// `cascade-ahrs compare` without the printing: every input (scenarios, recordings of the
 /// folders given) compared in parallel on the current rayon pool, one input per worker at a
-/// time (memory bounded by the inputs in flight); figures written by the worker. Results in
+/// time, the longest first (memory bounded by the inputs in flight; see
+/// [`crate::parallel`]); figures written by the worker. Results in
 /// the order of the inputs; the first failing input in that order gives the error.
 pub fn compare_all(opts: &CompareOptions) -> Result<Vec<Compared>> {
-    use rayon::prelude::*;
     if opts.inputs.is_empty() {
         bail!(
             "give at least one scenario ({}) or recording folder",
@@ -967,7 +967,19 @@ pub fn compare_all(opts: &CompareOptions) -> Result<Vec<Compared>> {
             record: rec,
         })
     };
-    let results: Vec<Result<Compared>> = jobs.par_iter().with_max_len(1).map(run_one).collect();
+    // the work of a job in IMU samples, about: a recording's rows hold some 200 bytes of
+    // its files (IMU and truth)
+    let weight = |job: &Job| -> u64 {
+        match job {
+            Job::Scenario(s) => {
+                let profile = opts.profile.unwrap_or_else(|| s.default_profile());
+                let c = opts.sim.config(*s, profile, opts.seed);
+                (s.duration_s() * c.imu_rate_hz) as u64
+            }
+            Job::Recording(d) => crate::parallel::input_bytes(d) / 200,
+        }
+    };
+    let results = crate::parallel::map_heaviest_first(&jobs, weight, run_one);
     results.into_iter().collect()
 }
 

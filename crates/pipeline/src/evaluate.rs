@@ -567,10 +567,11 @@ pub fn eval_scored<X>(
 }
 
 /// Evaluate recordings in parallel on the current rayon pool (its threads: all cores by
-/// default, `RAYON_NUM_THREADS` to change). Each worker loads, estimates and scores one
-/// recording at a time and keeps only its [`Scored`] form, so memory is bounded by the
-/// recordings in flight (one per thread). The results are in the order of `recordings`;
-/// the first failing recording in that order gives the error.
+/// default, `RAYON_NUM_THREADS` to change), the largest first (see [`crate::parallel`]).
+/// Each worker loads, estimates and scores one recording at a time and keeps only its
+/// [`Scored`] form, so memory is bounded by the recordings in flight (one per thread). The
+/// results are in the order of `recordings`; the first failing recording in that order gives
+/// the error.
 pub fn eval_many<X: Send>(
     opts: &EvalOptions,
     recordings: &[PathBuf],
@@ -579,16 +580,15 @@ pub fn eval_many<X: Send>(
     extra: impl Fn(&Evaluated) -> Result<X> + Sync,
     done: impl Fn(&Path) + Sync,
 ) -> Result<Vec<Scored<X>>> {
-    use rayon::prelude::*;
-    let results: Vec<Result<Scored<X>>> = recordings
-        .par_iter()
-        .with_max_len(1)
-        .map(|r| {
+    let results = crate::parallel::map_heaviest_first(
+        recordings,
+        |r| crate::parallel::input_bytes(r),
+        |r| {
             let s = eval_scored(opts, r, params, keep_outputs, &extra);
             done(r);
             s
-        })
-        .collect();
+        },
+    );
     results.into_iter().collect()
 }
 

@@ -15,6 +15,7 @@ mod error;
 pub mod evaluate;
 pub mod logs;
 pub mod output;
+pub mod parallel;
 pub mod params_file;
 pub mod progress;
 pub mod reallogs;

@@ -388,23 +388,34 @@ pub fn load(src: &Source) -> Result<Loaded> {
             )
         }
     };
-    // rows go straight into the replay form (no second vector of the file's rows)
-    // (the replay form has no magnetometer: its columns are not parsed)
-    let mut reader = cascade_ahrs_io::ImuReader::open(&imu_path)?.without_mag();
-    let mut imu: Vec<ImuIn> = Vec::with_capacity(reader.rows_hint());
-    while let Some(r) = reader.next_tagged() {
-        imu.push(imu_in(&r?.0, &mount));
-    }
-    let imu_rep = reader.into_report();
-    let mut reports = vec![imu_rep];
-    let gnss = match &gnss_path {
-        Some(p) => {
-            let (v, rep) = read_gnss(p, src)?;
-            reports.push(rep);
-            v
+    // The truth is read beside the IMU and GNSS files (a second worker takes it when one is
+    // idle); errors come in the order of the sequential reading: IMU, GNSS, truth.
+    let read_sensors = || -> Result<(Vec<ImuIn>, Vec<GnssIn>, Vec<ReadReport>)> {
+        // rows go straight into the replay form (no second vector of the file's rows)
+        // (the replay form has no magnetometer: its columns are not parsed)
+        let mut reader = cascade_ahrs_io::ImuReader::open(&imu_path)?.without_mag();
+        let mut imu: Vec<ImuIn> = Vec::with_capacity(reader.rows_hint());
+        while let Some(r) = reader.next_tagged() {
+            imu.push(imu_in(&r?.0, &mount));
         }
-        None => Vec::new(),
+        let mut reports = vec![reader.into_report()];
+        let gnss = match &gnss_path {
+            Some(p) => {
+                let (v, rep) = read_gnss(p, src)?;
+                reports.push(rep);
+                v
+            }
+            None => Vec::new(),
+        };
+        Ok((imu, gnss, reports))
     };
+    let read_truth_of = || match &rec {
+        Some(r) => read_truth(r),
+        None => Ok(None),
+    };
+    let (sensors, truth) = rayon::join(read_sensors, read_truth_of);
+    let (imu, gnss, reports) = sensors?;
+    let truth = truth?;
     let meta = rec.as_ref().and_then(|r| r.meta.as_ref());
     let nominal_dt_s = meta
         .and_then(|m| m.imu_rate_hz())
@@ -418,10 +429,6 @@ pub fn load(src: &Source) -> Result<Loaded> {
             )
         })?;
     let frd_like = src.mount.is_some() || meta.and_then(|m| m.sensor_is_frd()).unwrap_or(false);
-    let truth = match &rec {
-        Some(r) => read_truth(r)?,
-        None => None,
-    };
     let fault = meta.and_then(|m| FaultWindow::from_meta(&m.value));
     let true_mount_yaw_rad = meta
         .and_then(|m| m.value.get("mount_yaw_deg"))
