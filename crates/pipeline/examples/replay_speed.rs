@@ -3,6 +3,9 @@
 //! quaternion as well (what the Python `run_batch` collects).
 //!
 //! `cargo run --release -p cascade-ahrs-pipeline --example replay_speed -- data/gis-drive-seed1`
+//!
+//! An optional second argument is a parameter file (as `--params`, on the recommended
+//! defaults), e.g. one that switches features off to see what they cost in time.
 
 use cascade_ahrs::{Estimator, Params};
 use cascade_ahrs_pipeline::logs::{self, Source};
@@ -29,7 +32,13 @@ fn main() -> anyhow::Result<()> {
         ..Source::default()
     })?;
     let n = l.imu.len() as f64;
-    let p = Params::default();
+    let p = match std::env::args().nth(2) {
+        Some(file) => cascade_ahrs_pipeline::params_file::read(
+            std::path::Path::new(&file),
+            cascade_ahrs::Mode::Recommended,
+        )?,
+        None => Params::default(),
+    };
     let run = |mode: u8| {
         let Ok(mut est) = Estimator::<f64>::new(p, l.nominal_dt_s) else {
             return;
